@@ -244,24 +244,39 @@ def _legs(
     return out
 
 
-#: Attachments closer than this (degrees) but not equal are made equal when links are
-#: checked: two links from nearly the same joints cross at an angle below 1e-6 rad,
-#: which the brute force of bruteforce_interference.py cannot tell from parallel.
-SAME_ATTACHMENT = 1e-3
+#: Attachments (and orientation angles) closer than this, in degrees, to a special
+#: value but not equal are made equal when links are checked. Links of no thickness
+#: from nearly the same joints, or with R b = -a up to 1e-9 rad, pass within rounding
+#: of each other: whether they meet is decided by rounding, and the engine, the check
+#: and bruteforce_interference.py each decide it their own way. (The brute force takes
+#: links closer than 1e-6 rad to parallel as parallel: at R1 = 0.4 and legs of 15 that
+#: is attachments 0.002 degrees apart.)
+SAME_ATTACHMENT = 0.1
+
+
+def _near(a: float, b: float) -> bool:
+    """Whether two angles (degrees) differ, by less than :data:`SAME_ATTACHMENT`."""
+    return 0.0 < abs((a - b + 180.0) % 360.0 - 180.0) < SAME_ATTACHMENT
 
 
 def _snap_attachments(legs: tuple[Leg, ...]) -> tuple[Leg, ...]:
-    """Legs whose alpha (or beta) is within :data:`SAME_ATTACHMENT` of an earlier leg's share it."""
+    """Near-equal attachments made equal: between legs, and ``beta`` to ``alpha`` or ``alpha + 180``."""
     out: list[Leg] = []
     for leg in legs:
         alpha, beta = leg.alpha, leg.beta
         for other in out:
-            if 0.0 < abs((alpha - other.alpha + 180.0) % 360.0 - 180.0) < SAME_ATTACHMENT:
-                alpha = other.alpha
-            if 0.0 < abs((beta - other.beta + 180.0) % 360.0 - 180.0) < SAME_ATTACHMENT:
-                beta = other.beta
+            alpha = other.alpha if _near(alpha, other.alpha) else alpha
+            beta = other.beta if _near(beta, other.beta) else beta
+        for special in (alpha, alpha + 180.0):
+            beta = special if _near(beta, special) else beta
         out.append(Leg(alpha, beta, leg.rho_min, leg.rho_max, leg.base_joint, leg.platform_joint))
     return tuple(out)
+
+
+def _snap_orientation(trajectory: Trajectory) -> Trajectory:
+    """Angles below :data:`SAME_ATTACHMENT` made 0: ``R b = -a`` up to 1e-9 rad is no test case."""
+    angles = tuple(0.0 if abs(a) < SAME_ATTACHMENT else a for a in trajectory.orientation)
+    return Trajectory(trajectory.path, angles, trajectory.name)  # type: ignore[arg-type]
 
 
 WindowMode = Literal["default", "holds", "cuts", "beyond", "negative"]
@@ -369,6 +384,7 @@ def problems(
         links = Interference(draw(_floats(0.2, 2.0)))
     if links is not None:
         legs = _snap_attachments(legs)
+        trajs = tuple(_snap_orientation(t) for t in trajs)
 
     reach = max(leg.rho_max for leg in legs) + far
     window = _window(draw, reach, draw(st.sampled_from(windows)))

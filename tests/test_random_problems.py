@@ -528,6 +528,38 @@ def test_interference_forbidden_piece_lost_in_the_union():
     assert not allowed.contains(shapely.Point(x, y))
 
 
+@pytest.mark.xfail(
+    strict=True,
+    raises=shapely.errors.GEOSException,
+    reason="KindRegion.common: GEOS's overlay raises 'Unable to determine overlay result "
+    "geometry dimension' on the interference legs' sets; reported",
+)
+def test_interference_kind_common_overlay_does_not_raise(tmp_path, capsys):
+    # Found by the long run (links of no thickness, legs sharing attachments, a window
+    # with negative radii): allowable_region returns, but the interference kind's common
+    # region raises a GEOSException, so summary() does, and `hexdesign region` exits 3.
+    cone = JointLimit(frame="radial", cone=Cone((0.0, 0.0, 1.0), 15.0))
+    legs = (
+        Leg(1.0, 1.0, 0.0, 17.0),
+        Leg(1.0, 30.0, 0.0, 17.0),
+        Leg(0.0, 0.0, 0.0, 17.0),
+        Leg(30.0, 0.0, 0.0, 17.0, cone),
+        Leg(0.0, 0.0, 0.0, 17.0),
+    )
+    problem = Problem(
+        legs,
+        (
+            Trajectory(((0.0, 0.0, 15.0),)),
+            Trajectory(((0.0, 0.0, 15.0), (0.0, 0.0, 16.0)), (1.0, 0.0, 0.0)),
+        ),
+        euler="XYX",
+        interference=Interference(0.0),
+        window=Window((-33.0, 33.0), (-33.0, 33.0)),
+    )
+    regions = hexdesign.allowable_region(problem)
+    assert regions.summary()["kinds"]["interference"]["empty"] is True
+
+
 @seed(1995_07)
 @_settings(250)
 @given(problem=strategies.problems(interference=False), tolerance=_tolerance)
