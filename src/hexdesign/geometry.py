@@ -11,7 +11,8 @@ an affine map of the design ``(R1, r1)``. Everything else is built on it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -24,6 +25,7 @@ __all__ = [
     "leg_matrices",
     "matrix_from_euler",
     "platform_directions",
+    "row_labels",
     "segments",
     "stacked_geometry",
 ]
@@ -90,6 +92,10 @@ class StackedGeometry:
         Every path point (the ends of every segment, each once) and its trajectory.
     starts, ends, segment_traj : (n_segments, 3), (n_segments, 3), (n_segments,)
         Every segment of positive length (above rounding) and its trajectory.
+    cache
+        Arrays derived from the others that several steps need (the default window
+        and the leg-length kind both use the maximal ellipses): computed once, by
+        the first that asks. Not part of equality.
     """
 
     M: FloatArray
@@ -99,6 +105,23 @@ class StackedGeometry:
     starts: FloatArray
     ends: FloatArray
     segment_traj: NDArray[np.intp]
+    cache: dict[Any, Any] = field(default_factory=dict, compare=False, repr=False)
+
+
+def row_labels(rows: FloatArray) -> NDArray[np.intp]:
+    """Equal rows get equal labels 0, 1, ...: ``np.unique(rows, axis=0, return_inverse=True)``, faster.
+
+    >>> row_labels(np.array([[1.0, 2.0], [0.0, 5.0], [1.0, 2.0]])).tolist()
+    [1, 0, 1]
+    """
+    if not len(rows):
+        return np.zeros(0, dtype=np.intp)
+    order = np.lexsort(rows.T[::-1])
+    srt = rows[order]
+    new = np.concatenate([[False], np.any(srt[1:] != srt[:-1], axis=1)])
+    labels = np.empty(len(rows), dtype=np.intp)
+    labels[order] = np.cumsum(new)
+    return labels
 
 
 def stacked_geometry(problem: Problem) -> StackedGeometry:
@@ -108,9 +131,14 @@ def stacked_geometry(problem: Problem) -> StackedGeometry:
     from scipy.spatial.transform import Rotation
 
     angles = np.array([t.orientation for t in problem.trajectories], float).reshape(-1, 3)
-    rotations = np.asarray(
-        Rotation.from_euler(problem.euler, angles, degrees=True).as_matrix()
+    # One rotation per distinct orientation (thousands of trajectories often share one).
+    labels = row_labels(angles)
+    first = np.zeros(int(labels.max(initial=-1)) + 1, dtype=np.intp)
+    first[labels] = np.arange(len(labels))  # any row of a label: they are equal
+    distinct = np.asarray(
+        Rotation.from_euler(problem.euler, angles[first], degrees=True).as_matrix()
     ).reshape(-1, 3, 3)
+    rotations = distinct[labels]
     p = np.einsum("tij,lj->tli", rotations, b)
     M = np.stack([np.broadcast_to(-a, p.shape), p], axis=-1)
     paths = [np.asarray(t.path, float).reshape(-1, 3) for t in problem.trajectories]

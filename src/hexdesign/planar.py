@@ -186,9 +186,22 @@ class QuadraticSets:
         )
 
     def polygons(
-        self, window: tuple[float, float, float, float], eps: float, bound: Bound = "plain"
+        self,
+        window: tuple[float, float, float, float],
+        eps: float,
+        bound: Bound = "plain",
+        *,
+        hull: FloatArray | None = None,
     ) -> NDArray[np.object_]:
-        """Each set as a convex polygon clipped to ``window``, within ``eps`` of the true set."""
+        """Each set as a convex polygon clipped to ``window``, within ``eps`` of the true set.
+
+        ``hull`` (n, 16), only for ``bound`` ``"plain"`` or ``"inner"``: per set, the
+        levels ``H`` of a convex set ``{x : u_d . x <= H_d}`` (``u_d`` the directions
+        :data:`_SUPPORT_DIRS`) holding what the caller will keep of the polygon (an
+        intersection it is part of). The polygon is then within ``eps`` of the set
+        only inside that hull: chords whose error lune misses it stay coarse, and
+        lie inside the set all the same.
+        """
         out = np.full(len(self), EMPTY, dtype=object)
         win = box(window)
         out[self.kind == _ALL] = win
@@ -199,7 +212,13 @@ class QuadraticSets:
         ell = np.flatnonzero(self.kind == _ELLIPSE)
         if len(ell):
             out[ell] = _ellipse_polygons(
-                self.center[ell], self.axes[ell], self.semi[ell], window, eps, bound
+                self.center[ell],
+                self.axes[ell],
+                self.semi[ell],
+                window,
+                eps,
+                bound,
+                None if hull is None else hull[ell],
             )
         return out
 
@@ -228,16 +247,24 @@ def quadratic_sets(L: FloatArray, m: FloatArray, rho2: FloatArray) -> QuadraticS
     rho2 = np.asarray(rho2, float)
     n = len(L)
     l0, l1 = L[:, :, 0], L[:, :, 1]
-    a = np.sum(l0 * l0, axis=1)
-    d = np.sum(l1 * l1, axis=1)
-    b = np.sum(l0 * l1, axis=1)
-    g = np.stack([np.sum(l0 * m, axis=1), np.sum(l1 * m, axis=1)], axis=1)
-    c = np.sum(m * m, axis=1) - rho2
+    # Row-wise dot products (einsum's plain reduction: faster than sum of products).
+    a = np.einsum("nk,nk->n", l0, l0)
+    d = np.einsum("nk,nk->n", l1, l1)
+    b = np.einsum("nk,nk->n", l0, l1)
+    g = np.stack([np.einsum("nk,nk->n", l0, m), np.einsum("nk,nk->n", l1, m)], axis=1)
+    c = np.einsum("nk,nk->n", m, m) - rho2
     # Closed-form eigen-decomposition of Q = L^T L = [[a, b], [b, d]].  The small
     # eigenvalue comes from det Q = |l0 x l1|^2 (three rows), free of cancellation
     # when Q is nearly singular (alpha_i close to beta_i at zero tilt).
     lam_big = 0.5 * (a + d) + np.hypot(0.5 * (a - d), b)
-    det = np.sum(np.cross(l0, l1) ** 2, axis=1) if L.shape[1] == 3 else a * d - b * b
+    if L.shape[1] == 3:  # |l0 x l1|^2, written out (np.cross is slow on small batches)
+        det = (
+            (l0[:, 1] * l1[:, 2] - l0[:, 2] * l1[:, 1]) ** 2
+            + (l0[:, 2] * l1[:, 0] - l0[:, 0] * l1[:, 2]) ** 2
+            + (l0[:, 0] * l1[:, 1] - l0[:, 1] * l1[:, 0]) ** 2
+        )
+    else:
+        det = a * d - b * b
     with np.errstate(divide="ignore", invalid="ignore"):
         lam_small = np.where(lam_big > 0.0, np.maximum(det, 0.0) / lam_big, 0.0)
     theta = 0.5 * np.arctan2(2.0 * b, a - d)
@@ -363,7 +390,10 @@ def _ellipse_polygons(
     window: tuple[float, float, float, float],
     eps: float,
     bound: Bound,
+    hull: FloatArray | None = None,
 ) -> NDArray[np.object_]:
+    if hull is not None and bound == "outer":
+        raise ValueError("hull: only for inscribed polygons (bound 'plain' or 'inner')")
     n = len(center)
     out = np.full(n, EMPTY, dtype=object)
     xmin, ymin, xmax, ymax = window
@@ -399,6 +429,11 @@ def _ellipse_polygons(
     lo = np.minimum(a, b) - sag[:, None, None]
     hi = np.maximum(a, b) + sag[:, None, None]
     near = (hi[..., 0] >= xmin) & (lo[..., 0] <= xmax) & (hi[..., 1] >= ymin) & (lo[..., 1] <= ymax)
+    if hull is not None:
+        # A lune box beyond one line of the hull misses it.
+        mid, half_box = (lo + hi) / 2, (hi - lo) / 2
+        low = mid @ _SUPPORT_DIRS.T - half_box @ np.abs(_SUPPORT_DIRS).T  # (m, k0, 16)
+        near &= ~np.any(low > hull[todo][:, None, :], axis=2)
     # The largest half-angle of a sub-chord: s (1 - cos need) = eps (inner), or
     # s (1 / cos need - 1) = eps (outer), written without cancellation: for a long
     # ellipse eps / s is below rounding next to 1, and arccos(1 - eps / s) would be 0.
@@ -436,14 +471,16 @@ def _ellipse_polygons(
     ls = local * s[rows]
     Vr = V[rows]
     xy = c[rows] + Vr[:, :, 0] * ls[:, 0:1] + Vr[:, :, 1] * ls[:, 1:2]
-    polys = shapely.polygons(shapely.linearrings(xy, indices=rows))
-    out[todo] = _clip(np.asarray(polys, dtype=object), window)
+    polys = np.asarray(shapely.polygons(shapely.linearrings(xy, indices=rows)), dtype=object)
+    out[todo] = _clip(polys, window)
     return out
 
 
 def _ellipse_points(c: FloatArray, V: FloatArray, s: FloatArray, t: FloatArray) -> FloatArray:
-    local = np.stack([np.cos(t), np.sin(t)], axis=-1) * s[:, None, :]
-    return c[:, None, :] + np.einsum("nij,ntj->nti", V, local)
+    lx, ly = np.cos(t) * s[:, 0:1], np.sin(t) * s[:, 1:2]  # (n, t)
+    x = c[:, 0:1] + V[:, 0, 0:1] * lx + V[:, 0, 1:2] * ly
+    y = c[:, 1:2] + V[:, 1, 0:1] * lx + V[:, 1, 1:2] * ly
+    return np.stack([x, y], axis=-1)
 
 
 def intersect_groups(
@@ -454,24 +491,26 @@ def intersect_groups(
     eps: float,
     bound: Bound = "plain",
     *,
-    start: int = 8,
     batch: int = 64,
 ) -> NDArray[np.object_]:
     """The intersection of the sets of each group, clipped to the window, as polygons.
 
     Equal to intersecting every set's polygon (same bound, same ``eps``), but
-    polygons are built only for the sets that may cut the result: an active set
-    grows from the ``start`` smallest ellipses (and every strip); a set is left
-    out once the current intersection ``I`` lies inside it, which is certain when
-    every vertex of the convex polygon ``I`` lies in the exact set.  Leaving such
-    a set out is exact for every bound: ``I`` lies inside the set, hence inside
-    its outer polygon; and for ``"plain"``/``"inner"`` the result can only differ
-    inside the set but outside its inscribed polygon, within ``eps`` of its
-    boundary, where the new answer is the exact one.  For ``"plain"`` a vertex
-    within ``eps`` of the set also counts as inside (an error within the bound).
+    polygons are built only for the sets that may cut the result. The active set
+    starts with every strip and, in each of 64 directions ``u``, the ellipse of
+    least support ``max_{x in E} u . x`` (the intersection's support in direction
+    ``u`` is at most that, so that ellipse is likely on its boundary) unless the
+    window's own support is smaller. A set is left out once the current
+    intersection ``I`` lies inside it, which is certain when every vertex of the
+    convex polygon ``I`` lies in the exact set.  Leaving such a set out is exact for
+    every bound: ``I`` lies inside the set, hence inside its outer polygon; and for
+    ``"plain"``/``"inner"`` the result can only differ inside the set but outside
+    its inscribed polygon, within ``eps`` of its boundary, where the new answer is
+    the exact one.  For ``"plain"`` a vertex within ``eps`` of the set also counts
+    as inside (an error within the bound).
 
-    All groups advance together, so that each round builds its polygons and
-    intersections in a few vectorised calls.
+    All groups advance together: each round builds its polygons, intersections
+    and containment tests in a few vectorised calls.
 
     Parameters
     ----------
@@ -481,103 +520,157 @@ def intersect_groups(
         Group number of each set, shape (n,).
     n_groups
         Number of groups: the result has one geometry per group.
+    batch
+        Most sets added to a group in one round (the most violated first).
     """
     out = np.full(n_groups, EMPTY, dtype=object)
     win = box(window)
-    live: list[int] = []
-    subs: dict[int, QuadraticSets] = {}
-    active: dict[int, NDArray[np.bool_]] = {}
-    settled: dict[int, NDArray[np.bool_]] = {}
-    new: dict[int, NDArray[np.bool_]] = {}
-    for g in range(n_groups):
-        idx = np.flatnonzero(groups == g)
-        kind = sets.kind[idx]
-        if np.any(kind == _EMPTY):
-            continue
-        sub = sets.take(idx[kind != _ALL])
-        out[g] = win
-        if not len(sub):
-            continue
-        is_ell = sub.kind == _ELLIPSE
-        act = ~is_ell  # strips are exact and cheap: always in
-        size = np.where(is_ell, sub.semi.min(axis=1), np.inf)
-        act[np.argsort(size)[: min(start, int(is_ell.sum()))]] = True
-        live.append(g)
-        subs[g], active[g], new[g] = sub, act, act.copy()
-        settled[g] = np.zeros_like(act)
-    while live:
+    groups = np.asarray(groups, dtype=np.intp)
+    has_empty = np.zeros(n_groups, dtype=bool)
+    has_empty[groups[sets.kind == _EMPTY]] = True
+    out[~has_empty] = win
+    # The sets that matter, sorted by group: every set of a group without an empty one,
+    # except those holding the whole plane.
+    keep = np.flatnonzero(~has_empty[groups] & (sets.kind != _ALL))
+    keep = keep[np.argsort(groups[keep], kind="stable")]
+    if not len(keep):
+        return out
+    sub = sets.take(keep)
+    grp = groups[keep]
+    is_ell = sub.kind == _ELLIPSE
+    active = ~is_ell  # strips are exact and cheap: always in
+    ell = np.flatnonzero(is_ell)
+    # Per group, the least support of its ellipses in each direction: the
+    # intersection lies in {x : u_d . x <= least_d}.
+    least = np.full((n_groups, len(_START_DIRS)), np.inf)
+    if len(ell):
+        xmin, ymin, xmax, ymax = window
+        corners = np.array([[xmin, ymin], [xmax, ymin], [xmax, ymax], [xmin, ymax]])
+        window_support = (corners @ _START_DIRS.T).max(axis=0)
+        h = _support(sub.take(ell), _START_DIRS)
+        present, begin = np.unique(grp[ell], return_index=True)  # grp is sorted
+        least[present] = np.minimum.reduceat(h, begin, axis=0)
+        binding = least < window_support
+        active[ell[np.any((h == least[grp[ell]]) & binding[grp[ell]], axis=1)]] = True
+    settled = np.zeros(len(sub), dtype=bool)
+    new = active.copy()
+    live = np.unique(grp)
+    first = True
+    while len(live):
         # One vectorised polygon build and one intersection for every live group.
-        chosen = [subs[g].take(np.flatnonzero(new[g])) for g in live]
-        counts = [len(c) for c in chosen]
-        polys = _concat_sets(chosen).polygons(window, eps, bound)
-        table = np.full((len(live), max(counts) + 1), win, dtype=object)
+        idx = np.flatnonzero(new)
+        # Inscribed polygons need to be sharp only where the intersection can be.
+        hull = None if bound == "outer" else least[grp[idx]][:, ::4]
+        polys = sub.take(idx).polygons(window, eps, bound, hull=hull)
+        rank = np.searchsorted(live, grp[idx])  # row of each new polygon
+        counts = np.bincount(rank, minlength=len(live))
+        col = np.arange(len(idx)) - np.repeat(np.cumsum(counts) - counts, counts)
+        # Missing entries are None, which intersection_all skips. The current region
+        # is left out while it is still the window: every polygon is clipped to it.
+        table = np.full((len(live), int(counts.max(initial=0)) + 1), None, dtype=object)
         table[:, 0] = out[live]
-        row = np.repeat(np.arange(len(live)), counts)
-        col = np.concatenate([np.arange(1, c + 1) for c in counts])
-        table[row, col] = polys
-        out[live] = shapely.intersection_all(table, axis=1)
-        still = []
-        for g in live:
-            region = out[g]
-            if region.is_empty or region.area == 0.0:
-                out[g] = EMPTY
-                continue
-            cut = _cutting(subs[g], active[g], settled[g], region, eps, bound, batch)
-            if len(cut):
-                new[g] = np.zeros_like(active[g])
-                new[g][cut] = True
-                active[g] |= new[g]
-                still.append(g)
-        live = still
+        if first:
+            table[counts > 0, 0] = None
+        table[rank, col + 1] = polys
+        regions = np.asarray(shapely.intersection_all(table, axis=1), dtype=object).reshape(-1)
+        gone = shapely.is_empty(regions) | (shapely.area(regions) == 0.0)
+        regions[gone] = EMPTY
+        out[live] = regions
+        live = live[~gone]
+        new = _cutting(sub, grp, active, settled, live, out[live], eps, bound, batch)
+        active |= new
+        live = np.unique(grp[new])
+        first = False
     return out
 
 
 def _cutting(
     sub: QuadraticSets,
+    grp: NDArray[np.intp],
     active: NDArray[np.bool_],
     settled: NDArray[np.bool_],
-    region: shapely.Geometry,
+    live: NDArray[np.intp],
+    regions: NDArray[np.object_],
     eps: float,
     bound: Bound,
     batch: int,
-) -> NDArray[np.intp]:
-    """Inactive sets of ``sub`` that may cut the convex ``region`` (at most ``batch``, worst first).
+) -> NDArray[np.bool_]:
+    """Inactive sets that may cut their group's convex region (at most ``batch`` a group, worst first).
 
-    Sets proven to hold the region are marked in ``settled`` (in place): the
-    region only shrinks from round to round, so they hold every later one too.
+    ``live`` (sorted) are the groups still to check and ``regions`` their current
+    regions. Returns a mask over ``sub``. Sets proven to hold their region are
+    marked in ``settled`` (in place): a region only shrinks from round to round, so
+    they hold every later one too.
     """
-    rest = np.flatnonzero(~active & ~settled)
+    new = np.zeros(len(sub), dtype=bool)
+    in_live = np.zeros(int(grp.max(initial=-1)) + 1, dtype=bool)
+    in_live[live] = True
+    rest = np.flatnonzero(~active & ~settled & in_live[grp])
     if not len(rest):
-        return rest
-    verts = shapely.get_coordinates(region)
+        return new
     cand = sub.take(rest)
+    row = np.searchsorted(live, grp[rest])  # the row of each candidate's region
     if bound == "plain":
         slack = (1.0 + eps / cand.semi.max(axis=1)) ** 2
     else:
         slack = np.full(len(cand), 1.0 + 1e-12)
+    verts, owner = shapely.get_coordinates(regions, return_index=True)
+    n_verts = np.bincount(owner, minlength=len(live))
     # Cheap proofs first, with few points: an ellipse holding a polygon that holds
     # the region holds the region.  The bounding box, then a 16-gon of support lines.
-    x0, y0 = verts.min(axis=0)
-    x1, y1 = verts.max(axis=0)
-    corners = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
-    check = np.flatnonzero(_max_radius2(cand, corners) > slack)
-    if len(check) and len(verts) > 2 * len(_SUPPORT_DIRS):
-        hull = _support_polygon(verts)
-        check = check[_max_radius2(cand.take(check), hull) > slack[check]]
+    x0, y0, x1, y1 = shapely.bounds(regions).T
+    corners = np.stack(
+        [
+            np.stack([x0, y0], 1),
+            np.stack([x1, y0], 1),
+            np.stack([x1, y1], 1),
+            np.stack([x0, y1], 1),
+        ],
+        axis=1,
+    )  # (groups, 4, 2)
+    check = np.flatnonzero(_max_radius2(cand, corners[row]) > slack)
+    many = n_verts[row[check]] > 2 * len(_SUPPORT_DIRS)
+    if np.any(many):
+        # Vertices come region by region, each region with some: one reduceat.
+        level = np.maximum.reduceat(verts @ _SUPPORT_DIRS.T, np.cumsum(n_verts) - n_verts, axis=0)
+        hull = _support_polygons(level)  # (groups, 16, 2)
+        test = check[many]
+        out16 = _max_radius2(cand.take(test), hull[row[test]]) > slack[test]
+        check = np.sort(np.concatenate([check[~many], test[out16]]))
     settled[rest] = True
     if not len(check):
-        return check
+        return new
     # Vertices on an active ellipse's boundary must not re-activate its duplicates:
     # rounding is allowed, and for the plain bound up to eps (within the stated error).
-    depth = _max_radius2(cand.take(check), verts)
-    out = depth > slack[check]
-    settled[rest[check[out]]] = False
-    cut, depth = rest[check[out]], depth[out]
-    if len(cut) > batch:  # the most violated first: they usually make the rest redundant
-        order = np.argsort(-depth)
-        settled[cut[order[batch:]]] = False
-        cut = cut[order[:batch]]
-    return cut
+    # Each region's vertices padded to the longest by repeating its first.
+    start = np.cumsum(n_verts) - n_verts
+    width = int(n_verts.max())
+    pos = np.minimum(np.arange(width)[None, :], n_verts[:, None] - 1) + start[:, None]
+    depth = _max_radius2(cand.take(check), verts[pos[row[check]]])
+    cuts = depth > slack[check]
+    cut, depth, crow = rest[check[cuts]], depth[cuts], row[check[cuts]]
+    # The most violated first in each group: they usually make the rest redundant.
+    order = np.lexsort((-depth, crow))
+    cut, crow = cut[order], crow[order]
+    first_of_row = np.searchsorted(crow, crow)
+    take = np.arange(len(cut)) - first_of_row < batch
+    settled[cut] = False
+    new[cut[take]] = True
+    return new
+
+
+#: Directions of the first active sets of :func:`intersect_groups`.
+#: (Every fourth is one of :data:`_SUPPORT_DIRS`.)
+_START_DIRS = np.stack(
+    [np.cos(np.arange(64) * np.pi * 2 / 64), np.sin(np.arange(64) * np.pi * 2 / 64)], axis=1
+)
+
+
+def _support(sets: QuadraticSets, dirs: FloatArray) -> FloatArray:
+    """Support function ``max_{x in E} u . x`` of each ellipse in each direction, (n, d)."""
+    # (u . V e_j) s_j for the two axes j; einsum takes a slow path here, matmul does not.
+    proj = (dirs @ sets.axes) * sets.semi[:, None, :]
+    return sets.center @ dirs.T + np.sqrt(proj[..., 0] ** 2 + proj[..., 1] ** 2)
 
 
 _SUPPORT_DIRS = np.stack(
@@ -587,12 +680,21 @@ _SUPPORT_DIRS = np.stack(
 
 def _support_polygon(verts: FloatArray) -> FloatArray:
     """Corners of the 16-gon bounded by the support lines of ``verts``: it holds their hull."""
-    h = (verts @ _SUPPORT_DIRS.T).max(axis=0)
+    return _support_polygons((verts @ _SUPPORT_DIRS.T).max(axis=0)[None])[0]
+
+
+def _support_polygons(level: FloatArray) -> FloatArray:
+    """Corners of the 16-gons ``{x : u_d . x <= level_d}``, levels (g, 16) -> (g, 16, 2).
+
+    With ``level`` the support of a point set in the directions :data:`_SUPPORT_DIRS`,
+    every line touches the set's hull, so consecutive lines meet at the corners of
+    a 16-gon holding it.
+    """
     u1, u2 = _SUPPORT_DIRS, np.roll(_SUPPORT_DIRS, -1, axis=0)
-    h1, h2 = h, np.roll(h, -1)
+    h1, h2 = level, np.roll(level, -1, axis=1)
     det = u1[:, 0] * u2[:, 1] - u1[:, 1] * u2[:, 0]
     return np.stack(
-        [(h1 * u2[:, 1] - u1[:, 1] * h2) / det, (u1[:, 0] * h2 - h1 * u2[:, 0]) / det], axis=1
+        [(h1 * u2[:, 1] - u1[:, 1] * h2) / det, (u1[:, 0] * h2 - h1 * u2[:, 0]) / det], axis=-1
     )
 
 
@@ -616,13 +718,17 @@ def _max_radius2(sets: QuadraticSets, pts: FloatArray) -> FloatArray:
 
 
 def _radius2(sets: QuadraticSets, pts: FloatArray) -> FloatArray:
-    """Squared normalised radius ``(x - c)^T A (x - c)`` of points (p, 2) in ellipses: (n, p)."""
+    """Squared normalised radius ``(x - c)^T A (x - c)`` of points in ellipses: (n, p).
+
+    ``pts`` is (p, 2), the same points for every ellipse, or (n, p, 2), points per ellipse.
+    """
     V, s = sets.axes, sets.semi
     with np.errstate(divide="ignore", invalid="ignore"):
         w = 1.0 / s**2
     a00 = V[:, 0, 0] ** 2 * w[:, 0] + V[:, 0, 1] ** 2 * w[:, 1]
     a01 = V[:, 0, 0] * V[:, 1, 0] * w[:, 0] + V[:, 0, 1] * V[:, 1, 1] * w[:, 1]
     a11 = V[:, 1, 0] ** 2 * w[:, 0] + V[:, 1, 1] ** 2 * w[:, 1]
-    rx = pts[None, :, 0] - sets.center[:, 0, None]
-    ry = pts[None, :, 1] - sets.center[:, 1, None]
+    px, py = (pts[None, :, 0], pts[None, :, 1]) if pts.ndim == 2 else (pts[..., 0], pts[..., 1])
+    rx = px - sets.center[:, 0, None]
+    ry = py - sets.center[:, 1, None]
     return a00[:, None] * rx * rx + 2.0 * a01[:, None] * rx * ry + a11[:, None] * ry * ry

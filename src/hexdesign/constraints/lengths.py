@@ -31,7 +31,7 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
-from ..geometry import StackedGeometry
+from ..geometry import StackedGeometry, row_labels
 from ..planar import (
     EMPTY,
     QuadraticSets,
@@ -74,11 +74,30 @@ def _point_sets(
     return quadratic_sets(L, m, rho2)
 
 
+def _max_sets(geo: StackedGeometry, rho_max: NDArray[np.float64]) -> QuadraticSets:
+    """The maximal ellipses at the distinct path points (cached on ``geo``)."""
+    key = ("max_sets", rho_max.tobytes())
+    if key not in geo.cache:
+        geo.cache[key] = _point_sets(geo, rho_max, _distinct_points(geo))
+    out: QuadraticSets = geo.cache[key]
+    return out
+
+
 def _distinct_points(geo: StackedGeometry) -> NDArray[np.intp]:
     """Indices of the path points that differ in position or orientation (shared starts count once)."""
-    _, orient = np.unique(geo.rotations.reshape(len(geo.rotations), 9), axis=0, return_inverse=True)
-    key = np.column_stack([orient.reshape(-1)[geo.point_traj], geo.points])
-    _, first = np.unique(key, axis=0, return_index=True)
+    if "distinct_points" not in geo.cache:
+        geo.cache["distinct_points"] = _find_distinct_points(geo)
+    out: NDArray[np.intp] = geo.cache["distinct_points"]
+    return out
+
+
+def _find_distinct_points(geo: StackedGeometry) -> NDArray[np.intp]:
+    orient = row_labels(geo.rotations.reshape(len(geo.rotations), 9))
+    key = np.column_stack([orient[geo.point_traj], geo.points])
+    labels = row_labels(key)
+    # The first point of each label, in the original order.
+    first = np.full(int(labels.max(initial=-1)) + 1, len(labels), dtype=np.intp)
+    np.minimum.at(first, labels, np.arange(len(labels)))
     return np.sort(first)
 
 
@@ -91,15 +110,16 @@ def _segment_sets(
     d = geo.ends - geo.starts
     length = np.linalg.norm(d, axis=1)
     e = d / length[:, None]  # unit direction: keeps the tests below scale-free
-    P = np.eye(3)[None] - np.einsum("si,sj->sij", e, e)
-    PM = np.einsum("sij,sljk->slik", P, M)  # (n_seg, n_legs, 3, 2)
-    Pm = np.einsum("sij,sj->si", P, geo.starts)
+    # P = I - e e^T, the projector orthogonal to e: P M = M - e (M^T e)^T, written
+    # with broadcasting (einsum takes slow paths on these small batched products).
+    w = np.sum(M * e[:, None, :, None], axis=2)  # M^T e, (n_seg, n_legs, 2)
+    PM = M - e[:, None, :, None] * w[:, :, None, :]  # (n_seg, n_legs, 3, 2)
+    me = np.sum(geo.starts * e, axis=1)
+    Pm = geo.starts - me[:, None] * e
     L = np.swapaxes(PM, 0, 1).reshape(-1, 3, 2)
     m = np.broadcast_to(Pm, (n_legs, n_seg, 3)).reshape(-1, 3)
     G = quadratic_sets(L, m, np.repeat(rho_min**2, n_seg))
     # 0 < lambda* < 1  <=>  -|d| - M1.e < (M^T e) . x < -M1.e
-    w = np.einsum("slij,si->slj", M, e)  # (n_seg, n_legs, 2)
-    me = np.einsum("si,si->s", geo.starts, e)
     w = np.swapaxes(w, 0, 1).reshape(-1, 2)
     lo = np.tile(-length - me, n_legs)
     hi = np.tile(-me, n_legs)
@@ -159,7 +179,7 @@ def compute(ctx: Context) -> KindRegion:
     n_legs = len(rho_min)
     rows = _distinct_points(geo)
     n_pts = len(rows)
-    maxsets = _point_sets(geo, rho_max, rows)
+    maxsets = _max_sets(geo, rho_max)
     inter = intersect_groups(
         maxsets, np.repeat(np.arange(n_legs), n_pts), n_legs, ctx.window, ctx.eps, ctx.allowed_bound
     )
@@ -249,7 +269,7 @@ def max_ellipse_boxes(problem: Problem, geo: StackedGeometry) -> NDArray[np.floa
     gives ``lo > hi``.
     """
     _, rho_max = _limits(problem)
-    sets = _point_sets(geo, rho_max, _distinct_points(geo))
+    sets = _max_sets(geo, rho_max)
     n_legs = len(rho_max)
     half = np.sqrt(np.einsum("nij,nj->ni", sets.axes**2, sets.semi**2))
     lo = sets.center - half
