@@ -133,7 +133,7 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
-from ..geometry import base_directions, platform_directions, segments
+from ..geometry import base_directions, platform_directions
 from ..planar import EMPTY, polygonal
 from ..problem import Problem
 from . import Context, KindRegion, label_trajectory
@@ -242,17 +242,20 @@ class _Segments:
 def _segments(ctx: Context) -> _Segments:
     problem = ctx.problem
     b = platform_directions(problem)
-    starts, steps, plats, trajs = [], [], [], []
-    for t, traj in enumerate(problem.trajectories):
-        m1, m2 = segments(traj)
-        rot = ctx.geometry.rotations[t]
-        starts.append(m1)
-        steps.append(m2 - m1)
-        plats.append(np.broadcast_to(b @ rot.T, (len(m1), *b.shape)))
-        trajs.append(np.full(len(m1), t, dtype=np.intp))
-    return _Segments(
-        np.concatenate(starts), np.concatenate(steps), np.concatenate(plats), np.concatenate(trajs)
-    )
+    # Each trajectory's segments (a single pose: one segment of zero length), stacked
+    # without a Python loop over the segments.
+    paths = [np.asarray(t.path, float).reshape(-1, 3) for t in problem.trajectories]
+    lengths = np.array([len(q) for q in paths], np.intp)
+    counts = np.maximum(lengths - 1, 1)
+    points = np.concatenate(paths)
+    traj = np.repeat(np.arange(len(paths), dtype=np.intp), counts)
+    k = np.arange(int(counts.sum())) - np.repeat(np.cumsum(counts) - counts, counts)
+    single = lengths[traj] == 1
+    i1 = (np.cumsum(lengths) - lengths)[traj] + k
+    m1 = points[i1]
+    m2 = points[np.where(single, i1, i1 + 1)]
+    plats = b[None] @ np.swapaxes(ctx.geometry.rotations, 1, 2)  # (T, L, 3): R b_i
+    return _Segments(m1, m2 - m1, plats[traj], traj)
 
 
 def _dot(u: FloatArray, v: FloatArray) -> FloatArray:
@@ -429,6 +432,121 @@ def _orientation_coefficients(
 
 
 _PATTERNS = np.array([[1, 1, 1, 1], [1, 1, -1, -1], [-1, -1, 1, 1], [-1, -1, -1, -1]], float)
+_TRIVIAL = np.array([0.0, 0.0, 1.0])
+# Relative margin of the pre-filters: far above the rounding of an affine function
+# evaluated at a corner of the window (a few ulps of the terms' magnitudes).
+_ROUNDING = 1e-12
+
+
+def _unit_planes(planes: FloatArray, scale: float) -> FloatArray:
+    """As :func:`_normalise_planes`, but a constant row keeps its sign: ``(0, 0, sign o)``,
+    so that negating the row negates its meaning."""
+    w0, w1, o = planes[..., 0], planes[..., 1], planes[..., 2]
+    norm = np.hypot(w0, w1)
+    const = (norm * scale <= 1e-14 * np.abs(o)) | (norm == 0.0)
+    out = planes / np.where(const, 1.0, norm)[..., None]
+    fill = np.stack([np.zeros_like(o), np.zeros_like(o), np.sign(o)], axis=-1)
+    return np.where(const[..., None], fill, out)
+
+
+def _range_on_rect(
+    planes: FloatArray, rect: FloatArray, scale: float
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The least and largest value of ``w . x + o`` on the rectangle (at its corners: an
+    affine function), and a margin far above their rounding."""
+    x0, y0, x1, y1 = rect
+    w0, w1, o = planes[..., 0], planes[..., 1], planes[..., 2]
+    ax, bx = w0 * x0, w0 * x1
+    ay, by = w1 * y0, w1 * y1
+    lo = np.minimum(ax, bx) + np.minimum(ay, by) + o
+    hi = np.maximum(ax, bx) + np.maximum(ay, by) + o
+    tol = _ROUNDING * (scale * (np.abs(w0) + np.abs(w1)) + np.abs(o))
+    return lo, hi, tol
+
+
+def _clip_rect(
+    planes: FloatArray, rect: FloatArray, min_area: float
+) -> tuple[ObjectArray, IntArray]:
+    """The rectangle clipped by each row's half-planes (m, k, 3): the non-empty polygons
+    and their rows."""
+    if not len(planes):
+        return np.zeros(0, dtype=object), np.zeros(0, np.intp)
+    # Trivial rows last, and cut off, to keep the clipping short.
+    trivial = (planes[..., 0] == 0.0) & (planes[..., 1] == 0.0) & (planes[..., 2] >= 0.0)
+    order = np.argsort(trivial, axis=1, kind="stable")
+    planes = np.take_along_axis(planes, order[..., None], axis=1)
+    kmax = int((~trivial).sum(axis=1).max(initial=0))
+    planes = planes[:, : max(kmax, 1)]
+    start = np.broadcast_to(_rect_coords(rect[None])[0], (len(planes), 4, 2))
+    coords, count = _clip(start, np.full(len(planes), 4), planes)
+    polys = _polygons_from(coords, count, min_area=min_area)
+    keep = np.flatnonzero(~shapely.is_empty(polys))
+    return polys[keep], keep
+
+
+def _coplanar_shadows(
+    lin: FloatArray, bvec: FloatArray, sgn: FloatArray, rect: FloatArray, X: float, min_area: float
+) -> tuple[ObjectArray, IntArray]:
+    """Case ``b1 != 0``: the forbidden polygons in one quadrant, and the row of each.
+
+    ``lin`` (n, 4, 4): the rows ``(c, w1, w2, o)`` of ``V_k . e`` in ``(lambda, R1, r1, 1)``;
+    ``bvec`` (n, 4): ``(b1, b2, b3, b4)``; ``sgn`` (4, 4): the sign of each ``V_k . e`` in
+    each pattern. Fourier-Motzkin with the coplanarity equation among the constraints
+    reduces to substituting ``lambda_c(x) = -(b2 R1 + b3 r1 + b4) / b1`` in the others (every
+    other pair of a lower and an upper bound is implied by these), times ``|b1| > 0``:
+    ``|b1| (w . x + o) - c sign(b1) (b2 R1 + b3 r1 + b4) >= 0``, and ``0 <= lambda_c <= 1``.
+    So a pattern is the rectangle cut by six half-planes, four of them ``+-S_k``.
+    """
+    b1 = bvec[:, 0]
+    sb = np.sign(b1)
+    beta = bvec[:, 1:]  # (b2, b3, b4)
+    S = np.abs(b1)[:, None, None] * lin[..., 1:] - lin[..., :1] * (sb[:, None] * beta)[:, None]
+    lam0 = -sb[:, None] * beta  # lambda_c >= 0
+    lam1 = sb[:, None] * beta + np.abs(b1)[:, None] * _TRIVIAL  # lambda_c <= 1
+    planes = _unit_planes(np.concatenate([S, lam0[:, None], lam1[:, None]], axis=1), X)
+    lo, hi, tol = _range_on_rect(planes, rect, X)
+    # Pre-filter, exact: a pattern's polygon lies in {x in rect : s_k S_k(x) >= 0} for each
+    # k and in the strip 0 <= lambda_c <= 1. An affine function is largest on a rectangle at
+    # a corner, so if s_k S_k, or a side of the strip, is below -tol at every corner (tol
+    # is far above the rounding of these corner values), the polygon is empty for the very
+    # coefficients the clipping would use: the row is dropped. Likewise a half-plane that
+    # holds by more than tol at every corner contains the rectangle, and is left out.
+    can_pos, can_neg = hi >= -tol, lo <= tol
+    all_pos, all_neg = lo >= tol, hi <= -tol
+    positive = sgn > 0.0  # (patterns, k)
+    feasible = np.where(positive[None], can_pos[:, None, :4], can_neg[:, None, :4]).all(axis=-1)
+    feasible &= (can_pos[:, 4] & can_pos[:, 5])[:, None]
+    rn, pn = np.nonzero(feasible)
+    if not len(rn):
+        return np.zeros(0, dtype=object), np.zeros(0, np.intp)
+    redundant = np.where(positive[pn], all_pos[rn, :4], all_neg[rn, :4])  # (m, 4)
+    signed = sgn[pn, :, None] * planes[rn, :4]
+    signed = np.where(redundant[..., None], _TRIVIAL, signed)
+    strip = np.where(all_pos[rn, 4:, None], _TRIVIAL, planes[rn, 4:])
+    polys, keep = _clip_rect(np.concatenate([signed, strip], axis=1), rect, min_area)
+    return polys, rn[keep]
+
+
+def _fixed_plane_shadows(
+    lin: FloatArray, sgn: FloatArray, rect: FloatArray, X: float, min_area: float
+) -> tuple[ObjectArray, IntArray]:
+    """Case all ``b = 0``, ``q`` not parallel to ``h`` (a fixed plane): as
+    :func:`_coplanar_shadows`, with lambda eliminated from the four sign conditions and
+    ``0 <= lambda <= 1`` by Fourier-Motzkin."""
+    cons = sgn[None, :, :, None] * lin[:, None]  # (n, patterns, 4, 4)
+    # Pre-filter, exact: each constraint c lambda + w . x + o >= 0 must hold somewhere on
+    # rect x [0, 1], where it is at most max(c, 0) + its largest value at the corners.
+    c = cons[..., 0]
+    _, hi, tol = _range_on_rect(cons[..., 1:], rect, X)
+    feasible = (hi + np.maximum(c, 0.0) >= -(tol + _ROUNDING * np.abs(c))).all(axis=-1)
+    rn, pn = np.nonzero(feasible)
+    if not len(rn):
+        return np.zeros(0, dtype=object), np.zeros(0, np.intp)
+    extra = np.broadcast_to(np.array([[1.0, 0, 0, 0], [-1.0, 0, 0, 1.0]]), (len(rn), 2, 4))
+    allc = np.concatenate([cons[rn, pn], extra], axis=1)
+    planes = _normalise_planes(_eliminate(allc), X)
+    polys, keep = _clip_rect(planes, rect, min_area)
+    return polys, rn[keep]
 
 
 def _crossing_pieces(
@@ -442,8 +560,8 @@ def _crossing_pieces(
         return np.zeros(0, dtype=object), np.zeros(0, np.intp), np.zeros(0, np.intp)
     pk = np.repeat(np.asarray(live, np.intp), S)
     sk = np.tile(np.arange(S), len(live))
-    li = np.array([plist[k].i for k in pk], np.intp)
-    lj = np.array([plist[k].j for k in pk], np.intp)
+    li = np.array([p.i for p in plist], np.intp)[pk]
+    lj = np.array([p.j for p in plist], np.intp)[pk]
     ai, aj = a[li], a[lj]
     pi, pj = seg.platform[sk, li], seg.platform[sk, lj]
     M1, g = seg.start[sk], seg.step[sk]
@@ -482,6 +600,7 @@ def _crossing_pieces(
     W = _orientation_coefficients(ai, aj, pi, pj, M1, g)  # (n, 4, 4, 3)
     bvec = np.stack([b1, b2, b3, b4], axis=1) / np.maximum(ref, 1e-300)[:, None]
     rows_all = np.flatnonzero(case_a | fixed)
+    min_area = 1e-14 * ctx.window_polygon.area
     if len(rows_all) and len(rects):
         for r, sigma in zip(rects, signs, strict=True):
             rows = rows_all
@@ -492,30 +611,21 @@ def _crossing_pieces(
             lin = np.stack([Ve[..., 1], Ve[..., 2], Ve[..., 3], Ve[..., 0]], axis=-1)  # (n, 4, 4)
             scale = np.maximum(np.max(np.abs(lin) * np.array([1.0, X, X, 1.0]), axis=-1), 1e-300)
             lin = lin / scale[..., None]
+            # The sign of (V1.e, V2.e, V3.e, V4.e) in each pattern: sigma V1e V2e <= 0 and
+            # sigma V3e V4e <= 0.
             sgn = _PATTERNS * np.array([1.0, -sigma, 1.0, -sigma])
-            # Pattern rows: the signs of (V1.e, V2.e, V3.e, V4.e) with sigma V1e V2e <= 0
-            # and sigma V3e V4e <= 0.
-            cons = sgn[None, :, :, None] * lin[:, None, :, :]  # (n, 4 patterns, 4, 4)
-            extra = np.tile(np.array([[1.0, 0, 0, 0], [-1.0, 0, 0, 1.0]]), (len(rows), 4, 1, 1))
-            F = np.stack([bvec[rows, 0], bvec[rows, 1], bvec[rows, 2], bvec[rows, 3]], axis=-1)
-            Fc = np.where(case_a[rows][:, None], F, 0.0)
-            Fcons = np.stack([Fc, -Fc], axis=1)  # (n, 2, 4); zero rows (trivial) when fixed
-            Fcons = np.broadcast_to(Fcons[:, None], (len(rows), 4, 2, 4))
-            allc = np.concatenate([cons, extra, Fcons], axis=2).reshape(len(rows) * 4, 8, 4)
-            planes = _normalise_planes(_eliminate(allc), X)
-            # Drop trivial rows to keep the clipping short.
-            trivial = (planes[..., 0] == 0.0) & (planes[..., 1] == 0.0) & (planes[..., 2] >= 0.0)
-            order = np.argsort(trivial, axis=1, kind="stable")
-            planes = np.take_along_axis(planes, order[..., None], axis=1)
-            kmax = int((~trivial).sum(axis=1).max(initial=0))
-            planes = planes[:, : max(kmax, 1)]
-            start = np.broadcast_to(_rect_coords(r[None])[0], (len(planes), 4, 2))
-            coords, count = _clip(start, np.full(len(planes), 4), planes)
-            polys = _polygons_from(coords, count, min_area=1e-14 * ctx.window_polygon.area)
-            keep = np.flatnonzero(~shapely.is_empty(polys))
-            geoms.append(polys[keep])
-            pair_of.append(np.repeat(pk[rows], 4)[keep])
-            seg_of.append(np.repeat(sk[rows], 4)[keep])
+            for coplanar in (True, False):
+                sub = rows[case_a[rows] == coplanar]
+                if not len(sub):
+                    continue
+                local = lin[case_a[rows] == coplanar]
+                if coplanar:
+                    polys, owner = _coplanar_shadows(local, bvec[sub], sgn, r, X, min_area)
+                else:
+                    polys, owner = _fixed_plane_shadows(local, sgn, r, X, min_area)
+                geoms.append(polys)
+                pair_of.append(pk[sub][owner])
+                seg_of.append(sk[sub][owner])
     if not geoms:
         return np.zeros(0, dtype=object), np.zeros(0, np.intp), np.zeros(0, np.intp)
     return np.concatenate(geoms), np.concatenate(pair_of), np.concatenate(seg_of)
