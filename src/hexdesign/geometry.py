@@ -141,12 +141,15 @@ def stacked_geometry(problem: Problem) -> StackedGeometry:
     rotations = distinct[labels]
     p = np.einsum("tij,lj->tli", rotations, b)
     M = np.stack([np.broadcast_to(-a, p.shape), p], axis=-1)
-    paths = [np.asarray(t.path, float).reshape(-1, 3) for t in problem.trajectories]
-    points = np.concatenate(paths)
-    point_traj = np.repeat(np.arange(len(paths)), [len(q) for q in paths])
-    starts = np.concatenate([q[:-1] for q in paths])
-    ends = np.concatenate([q[1:] for q in paths])
-    segment_traj = np.repeat(np.arange(len(paths)), [len(q) - 1 for q in paths])
+    # Every path point in one conversion; a point starts a segment unless it ends its path.
+    counts = np.array([len(t.path) for t in problem.trajectories], dtype=np.intp)
+    points = np.array([q for t in problem.trajectories for q in t.path], float).reshape(-1, 3)
+    point_traj = np.repeat(np.arange(len(counts)), counts)
+    last = np.cumsum(counts) - 1
+    opens = np.ones(len(points), dtype=bool)
+    opens[last] = False
+    starts, ends = points[opens], points[np.flatnonzero(opens) + 1]
+    segment_traj = point_traj[opens]
     # Segments shorter than rounding (relative to their distance from the origin) are
     # poses: their two ends are points of the path already.
     scale = np.maximum(

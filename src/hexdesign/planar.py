@@ -42,6 +42,7 @@ __all__ = [
     "box",
     "intersect_groups",
     "polygonal",
+    "quadratic_set_family",
     "quadratic_sets",
     "strip_polygons",
 ]
@@ -242,9 +243,24 @@ def quadratic_sets(L: FloatArray, m: FloatArray, rho2: FloatArray) -> QuadraticS
     >>> sets.contains(np.array([[0.5, 0.5], [2.5, 100.0]])).tolist()
     [[True, False], [False, True]]
     """
+    return quadratic_set_family(L, m, (rho2,))[0]
+
+
+def quadratic_set_family(
+    L: FloatArray, m: FloatArray, rho2s: tuple[FloatArray, ...]
+) -> tuple[QuadraticSets, ...]:
+    """:func:`quadratic_sets` for several radii at once: the sets share centres and axes.
+
+    One classification of ``L`` and ``m`` serves every ``rho2`` of ``rho2s``
+    (the maximal and minimal ellipses of a leg at the same points, say).
+
+    >>> L = np.array([[[1.0, 0.0], [0.0, 2.0]]])
+    >>> big, small = quadratic_set_family(L, np.zeros((1, 2)), (np.array([4.0]), np.array([1.0])))
+    >>> big.semi.tolist(), small.semi.tolist()
+    ([[2.0, 1.0]], [[1.0, 0.5]])
+    """
     L = np.asarray(L, float)
     m = np.asarray(m, float)
-    rho2 = np.asarray(rho2, float)
     n = len(L)
     l0, l1 = L[:, :, 0], L[:, :, 1]
     # Row-wise dot products (einsum's plain reduction: faster than sum of products).
@@ -252,7 +268,7 @@ def quadratic_sets(L: FloatArray, m: FloatArray, rho2: FloatArray) -> QuadraticS
     d = np.einsum("nk,nk->n", l1, l1)
     b = np.einsum("nk,nk->n", l0, l1)
     g = np.stack([np.einsum("nk,nk->n", l0, m), np.einsum("nk,nk->n", l1, m)], axis=1)
-    c = np.einsum("nk,nk->n", m, m) - rho2
+    mm = np.einsum("nk,nk->n", m, m)
     # Closed-form eigen-decomposition of Q = L^T L = [[a, b], [b, d]].  The small
     # eigenvalue comes from det Q = |l0 x l1|^2 (three rows), free of cancellation
     # when Q is nearly singular (alpha_i close to beta_i at zero tilt).
@@ -277,43 +293,54 @@ def quadratic_sets(L: FloatArray, m: FloatArray, rho2: FloatArray) -> QuadraticS
     # L is dimensionless (columns of unit vectors, or their projections): an
     # absolute threshold on its squared singular values (rank0 above) is meaningful.
     rank1 = ~rank2 & ~rank0
-
-    kind = np.full(n, _EMPTY, dtype=np.int8)
-    center = np.zeros((n, 2))
-    semi = np.ones((n, 2))
     axes = np.stack([v_small, v_big], axis=2)  # columns, ascending eigenvalues
 
-    # Ellipses: (x - x0)^T Q (x - x0) <= k.
-    if rank2.any():
-        idx = np.flatnonzero(rank2)
-        lam = np.stack([lam_small[idx], lam_big[idx]], axis=1)
-        gi = g[idx]
-        gl = np.stack([np.sum(v_small[idx] * gi, axis=1), np.sum(v_big[idx] * gi, axis=1)], axis=1)
+    # Ellipses: (x - x0)^T Q (x - x0) <= k, with k = x0^T Q x0 - |m|^2 + rho2.
+    center = np.zeros((n, 2))
+    ell = np.flatnonzero(rank2)
+    if len(ell):
+        lam = np.stack([lam_small[ell], lam_big[ell]], axis=1)
+        gi = g[ell]
+        vs, vb = v_small[ell], v_big[ell]
+        # Two-term dot products written out: np.sum over a short axis is slow.
+        gl = np.stack(
+            [vs[:, 0] * gi[:, 0] + vs[:, 1] * gi[:, 1], vb[:, 0] * gi[:, 0] + vb[:, 1] * gi[:, 1]],
+            axis=1,
+        )
         x0_local = -gl / lam
-        k = np.sum(lam * x0_local**2, axis=1) - c[idx]
-        kind[idx[k > 0.0]] = _ELLIPSE
-        center[idx] = x0_local[:, 0:1] * v_small[idx] + x0_local[:, 1:2] * v_big[idx]
-        semi[idx] = np.sqrt(np.maximum(k, 0.0)[:, None] / lam)
-
+        k0 = lam[:, 0] * x0_local[:, 0] ** 2 + lam[:, 1] * x0_local[:, 1] ** 2 - mm[ell]
+        center[ell] = x0_local[:, 0:1] * vs + x0_local[:, 1:2] * vb
     # Strips: lam t^2 + 2 gt t + c <= 0 with t = v . x.
-    u = np.tile([1.0, 0.0], (n, 1))
-    lo = np.full(n, np.inf)
-    hi = np.full(n, -np.inf)
-    if rank1.any():
-        idx = np.flatnonzero(rank1)
-        v = v_big[idx]
-        lam = lam_big[idx]
-        gt = np.sum(v * g[idx], axis=1)
-        disc = gt**2 - lam * c[idx]
-        ok = disc > 0.0
-        root = np.sqrt(np.maximum(disc, 0.0))
-        u[idx] = v
-        lo[idx] = np.where(ok, (-gt - root) / lam, np.inf)
-        hi[idx] = np.where(ok, (-gt + root) / lam, -np.inf)
-        kind[idx[ok]] = _STRIP
-    if rank0.any():
-        kind[rank0 & (c <= 0.0)] = _ALL
-    return QuadraticSets(kind, center, axes, semi, Strips(u, lo, hi))
+    u = np.zeros((n, 2))
+    u[:, 0] = 1.0
+    strip = np.flatnonzero(rank1)
+    if len(strip):
+        v = v_big[strip]
+        lam1 = lam_big[strip]
+        gt = v[:, 0] * g[strip, 0] + v[:, 1] * g[strip, 1]
+        u[strip] = v
+
+    out = []
+    for rho2 in rho2s:
+        rho2 = np.broadcast_to(np.asarray(rho2, float), (n,))
+        kind = np.full(n, _EMPTY, dtype=np.int8)
+        semi = np.ones((n, 2))
+        if len(ell):
+            k = k0 + rho2[ell]
+            kind[ell[k > 0.0]] = _ELLIPSE
+            semi[ell] = np.sqrt(np.maximum(k, 0.0)[:, None] / lam)
+        lo = np.full(n, np.inf)
+        hi = np.full(n, -np.inf)
+        if len(strip):
+            disc = gt**2 - lam1 * (mm[strip] - rho2[strip])
+            ok = disc > 0.0
+            root = np.sqrt(np.maximum(disc, 0.0))
+            lo[strip] = np.where(ok, (-gt - root) / lam1, np.inf)
+            hi[strip] = np.where(ok, (-gt + root) / lam1, -np.inf)
+            kind[strip[ok]] = _STRIP
+        kind[rank0 & (mm - rho2 <= 0.0)] = _ALL
+        out.append(QuadraticSets(kind, center, axes, semi, Strips(u, lo, hi)))
+    return tuple(out)
 
 
 def strip_polygons(
@@ -467,10 +494,16 @@ def _ellipse_polygons(
         radius = 1.0 / np.cos(step / 2)
     else:
         radius = np.ones_like(theta)
-    local = np.stack([np.cos(theta), np.sin(theta)], axis=-1) * radius[:, None]
-    ls = local * s[rows]
-    Vr = V[rows]
-    xy = c[rows] + Vr[:, :, 0] * ls[:, 0:1] + Vr[:, :, 1] * ls[:, 1:2]
+    # x = c + V diag(s) (cos, sin) radius, with one gather of the six coefficients.
+    coef = np.concatenate([c, (V * s[:, None, :]).reshape(-1, 4)], axis=1)[rows]
+    ct, st = np.cos(theta) * radius, np.sin(theta) * radius
+    xy = np.stack(
+        [
+            coef[:, 0] + coef[:, 2] * ct + coef[:, 3] * st,
+            coef[:, 1] + coef[:, 4] * ct + coef[:, 5] * st,
+        ],
+        axis=1,
+    )
     polys = np.asarray(shapely.polygons(shapely.linearrings(xy, indices=rows)), dtype=object)
     out[todo] = _clip(polys, window)
     return out
@@ -668,9 +701,12 @@ _START_DIRS = np.stack(
 
 def _support(sets: QuadraticSets, dirs: FloatArray) -> FloatArray:
     """Support function ``max_{x in E} u . x`` of each ellipse in each direction, (n, d)."""
-    # (u . V e_j) s_j for the two axes j; einsum takes a slow path here, matmul does not.
-    proj = (dirs @ sets.axes) * sets.semi[:, None, :]
-    return sets.center @ dirs.T + np.sqrt(proj[..., 0] ** 2 + proj[..., 1] ** 2)
+    # (u . V e_j) s_j for the two axes j, as outer products (batched 2 x 2 products are slow).
+    V, s, c = sets.axes, sets.semi, sets.center
+    ux, uy = dirs[None, :, 0], dirs[None, :, 1]
+    p0 = (V[:, 0, 0, None] * ux + V[:, 1, 0, None] * uy) * s[:, 0, None]
+    p1 = (V[:, 0, 1, None] * ux + V[:, 1, 1, None] * uy) * s[:, 1, None]
+    return c[:, 0, None] * ux + c[:, 1, None] * uy + np.sqrt(p0 * p0 + p1 * p1)
 
 
 _SUPPORT_DIRS = np.stack(

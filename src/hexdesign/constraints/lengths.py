@@ -38,6 +38,7 @@ from ..planar import (
     Strips,
     intersect_groups,
     polygonal,
+    quadratic_set_family,
     quadratic_sets,
     strip_polygons,
 )
@@ -65,21 +66,30 @@ def _point_sets(
     geo: StackedGeometry, rho: NDArray[np.float64], rows: NDArray[np.intp] | None = None
 ) -> QuadraticSets:
     """The ellipses ``|C + M_i x| <= rho_i`` at path points (all, or ``rows``), ordered (leg, point)."""
+    return _point_set_family(geo, (rho,), rows)[0]
+
+
+def _point_set_family(
+    geo: StackedGeometry,
+    rhos: tuple[NDArray[np.float64], ...],
+    rows: NDArray[np.intp] | None = None,
+) -> tuple[QuadraticSets, ...]:
+    """:func:`_point_sets` for several radii per leg, sharing one classification."""
     rows = np.arange(len(geo.points)) if rows is None else rows
     M = geo.M[geo.point_traj[rows]]  # (n_pts, n_legs, 3, 2)
     n_pts, n_legs = M.shape[:2]
     L = np.swapaxes(M, 0, 1).reshape(-1, 3, 2)
     m = np.broadcast_to(geo.points[rows], (n_legs, n_pts, 3)).reshape(-1, 3)
-    rho2 = np.repeat(rho**2, n_pts)
-    return quadratic_sets(L, m, rho2)
+    return quadratic_set_family(L, m, tuple(np.repeat(rho**2, n_pts) for rho in rhos))
 
 
-def _max_sets(geo: StackedGeometry, rho_max: NDArray[np.float64]) -> QuadraticSets:
-    """The maximal ellipses at the distinct path points (cached on ``geo``)."""
-    key = ("max_sets", rho_max.tobytes())
+def _end_sets(geo: StackedGeometry, problem: Problem) -> tuple[QuadraticSets, QuadraticSets]:
+    """The maximal and minimal ellipses at the distinct path points (cached on ``geo``)."""
+    rho_min, rho_max = _limits(problem)
+    key = ("end_sets", rho_min.tobytes(), rho_max.tobytes())
     if key not in geo.cache:
-        geo.cache[key] = _point_sets(geo, rho_max, _distinct_points(geo))
-    out: QuadraticSets = geo.cache[key]
+        geo.cache[key] = _point_set_family(geo, (rho_max, rho_min), _distinct_points(geo))
+    out: tuple[QuadraticSets, QuadraticSets] = geo.cache[key]
     return out
 
 
@@ -175,11 +185,11 @@ def compute(ctx: Context) -> KindRegion:
     pieces whose bounding box meets that intersection are turned into polygons.
     """
     geo = ctx.geometry
-    rho_min, rho_max = _limits(ctx.problem)
+    rho_min = _limits(ctx.problem)[0]
     n_legs = len(rho_min)
     rows = _distinct_points(geo)
     n_pts = len(rows)
-    maxsets = _max_sets(geo, rho_max)
+    maxsets = _end_sets(geo, ctx.problem)[0]
     inter = intersect_groups(
         maxsets, np.repeat(np.arange(n_legs), n_pts), n_legs, ctx.window, ctx.eps, ctx.allowed_bound
     )
@@ -208,7 +218,7 @@ def _minimal_pieces(
     geo = ctx.geometry
     n_legs, n_pts, n_seg = len(rho_min), len(rows), len(geo.starts)
     bound = ctx.forbidden_bound
-    ends = _point_sets(geo, rho_min, rows)
+    ends = _end_sets(geo, ctx.problem)[1]
     end_leg = np.repeat(np.arange(n_legs), n_pts)
     keep = ends.meets_boxes(boxes[end_leg])
     polys = [ends.take(keep).polygons(ctx.window, ctx.eps, bound)]
@@ -269,7 +279,7 @@ def max_ellipse_boxes(problem: Problem, geo: StackedGeometry) -> NDArray[np.floa
     gives ``lo > hi``.
     """
     _, rho_max = _limits(problem)
-    sets = _max_sets(geo, rho_max)
+    sets = _end_sets(geo, problem)[0]
     n_legs = len(rho_max)
     half = np.sqrt(np.einsum("nij,nj->ni", sets.axes**2, sets.semi**2))
     lo = sets.center - half
