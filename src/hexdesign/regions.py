@@ -16,10 +16,11 @@ from typing import Any
 import numpy as np
 import shapely
 
+from . import overlay
 from .constraints import KINDS, Context, KindRegion, kind_module
 from .errors import ProblemTooLargeError
 from .geometry import StackedGeometry, stacked_geometry
-from .planar import Bound, polygonal
+from .planar import Bound
 from .problem import Problem, Window
 
 __all__ = ["DEFAULT_TOLERANCE", "MAX_SETS", "Regions", "allowable_region", "default_window"]
@@ -52,10 +53,15 @@ class Regions:
     error_bound
         Absolute, in (R1, r1) units: a design whose classification by these
         polygons differs from the exact answer lies within this distance of
-        the boundary of one of the constraint sets.
+        the boundary of one of the constraint sets. It is ``eps = tolerance *
+        window.size`` plus what snap rounding may cost where GEOS's floating
+        overlay fails (:mod:`hexdesign.overlay`): ``s * snap_error(scale)``, with
+        ``s`` the longest chain of snapped overlays (``snap_depth`` of the kinds
+        plus that of the legs), about 7e-12 of the window each.
     bound
         ``"plain"`` (polygon vertices on the exact boundary), ``"inner"``
-        (every point is a valid design) or ``"outer"`` (holds every valid design).
+        (every point is a valid design) or ``"outer"`` (holds every valid design);
+        the guaranteed bounds hold up to rounding, the snap rounding included.
     empty_reason
         Why ``common`` is empty, naming the leg and the trajectory ('' if not empty).
     """
@@ -166,7 +172,8 @@ def allowable_region(
         A validated problem (:func:`hexdesign.load_problem`).
     tolerance
         Boundary error bound relative to the window's larger side: polygons lie
-        within ``tolerance * window.size`` of the exact sets.
+        within ``tolerance * window.size`` of the exact sets (plus the negligible
+        snap-rounding term of :attr:`Regions.error_bound`).
     bound
         ``"plain"``, ``"inner"`` or ``"outer"`` (see :class:`Regions`).
     window
@@ -205,12 +212,22 @@ def allowable_region(
         if module.applies(problem):
             kinds[name] = module.compute(ctx)
     n_legs = len(problem.legs)
-    per_kind = np.array([k.legs for k in kinds.values()], dtype=object).reshape(len(kinds), n_legs)
-    legs = tuple(polygonal(g) for g in shapely.intersection_all(per_kind, axis=0))
-    common = polygonal(shapely.intersection_all(np.asarray(legs, dtype=object)))
+    scale = overlay.scale_of(win.bounds)
+    # Robust overlays (hexdesign.overlay): floating, snap-rounded when GEOS fails.
+    legs = tuple(
+        overlay.intersection_all([k.legs[i] for k in kinds.values()], scale=scale)
+        for i in range(n_legs)
+    )
+    common = overlay.intersection_all(legs, scale=scale)
     leg_reasons = tuple(_leg_reason(i, legs[i], kinds) for i in range(n_legs))
-    reason = _common_reason(legs, leg_reasons) if common.is_empty else ""
-    return Regions(problem, win, tolerance, eps, bound, kinds, legs, common, reason, leg_reasons)
+    reason = _common_reason(legs, leg_reasons, scale) if common.is_empty else ""
+    # A snapped retry moves boundaries by at most snap_error(scale) per overlay in its
+    # chain: the kinds of a leg, then the legs (a kind's common region is no longer).
+    chain = overlay.snap_depth(len(kinds)) + overlay.snap_depth(n_legs)
+    error_bound = eps + chain * overlay.snap_error(scale)
+    return Regions(
+        problem, win, tolerance, error_bound, bound, kinds, legs, common, reason, leg_reasons
+    )
 
 
 def _leg_reason(i: int, geom: shapely.Geometry, kinds: dict[str, KindRegion]) -> str:
@@ -223,13 +240,15 @@ def _leg_reason(i: int, geom: shapely.Geometry, kinds: dict[str, KindRegion]) ->
     return f"leg {i + 1}: its {names} regions have no design in common"
 
 
-def _common_reason(legs: tuple[shapely.Geometry, ...], leg_reasons: tuple[str, ...]) -> str:
+def _common_reason(
+    legs: tuple[shapely.Geometry, ...], leg_reasons: tuple[str, ...], scale: float
+) -> str:
     empty = [r for r in leg_reasons if r]
     if empty:
         return "; ".join(empty)
     acc = legs[0]
     for k in range(1, len(legs)):
-        acc = shapely.intersection(acc, legs[k])
+        acc = overlay.intersection(acc, legs[k], scale=scale)
         if acc.is_empty or acc.area == 0.0:
             return (
                 f"every leg has designs, but legs 1 to {k + 1} have none in common "

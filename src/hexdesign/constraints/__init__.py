@@ -17,11 +17,11 @@ from dataclasses import dataclass
 from types import ModuleType
 from typing import Literal
 
-import numpy as np
 import shapely
 
+from .. import overlay
 from ..geometry import StackedGeometry
-from ..planar import Bound, polygonal
+from ..planar import Bound
 from ..problem import Problem
 
 __all__ = ["KINDS", "Context", "KindRegion", "kind_module", "label_trajectory"]
@@ -101,7 +101,9 @@ class KindRegion:
         """The geometry of the kind's GeoJSON feature (0-based ``leg``, None for the robot)."""
         geom = self.common if leg is None else self.legs[leg]
         if self.feature == "forbidden":
-            return shapely.difference(shapely.box(*self.window), geom)
+            return overlay.difference(
+                shapely.box(*self.window), geom, scale=overlay.scale_of(self.window)
+            )
         return geom
 
 
@@ -110,8 +112,10 @@ def _intersection(
 ) -> shapely.Geometry:
     if not geoms:
         return shapely.box(*window)
-    # Legs' sets that only touch leave lines behind: keep the area only.
-    return polygonal(shapely.intersection_all(np.asarray(geoms, dtype=object)))
+    # Legs' sets that only touch leave lines behind: the area only, at every step
+    # (a GeometryCollection of polygons and lines made GEOS raise), and snap rounding
+    # when GEOS fails (hexdesign.overlay; Regions.error_bound allows for it).
+    return overlay.intersection_all(geoms, scale=overlay.scale_of(window))
 
 
 def label_trajectory(problem: Problem, t: int) -> str:
