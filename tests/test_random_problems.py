@@ -33,6 +33,7 @@ The default run draws a few hundred problems; ``pytest --run-slow`` and
 from __future__ import annotations
 
 import dataclasses
+import json
 import os
 from collections import Counter
 from collections.abc import Callable
@@ -51,6 +52,7 @@ import strategies
 from bruteforce import SQRT2, grid, length_margin, length_valid
 from bruteforce_joints import joint_margin, joint_valid
 from hexdesign import planar
+from hexdesign.cli import main
 from hexdesign.constraints import KINDS
 from hexdesign.constraints.interference import clearance_tolerance
 from hexdesign.errors import ProblemTooLargeError
@@ -484,7 +486,9 @@ def test_geos_overlay_of_edges_equal_to_an_ulp():
     # The upstream cause of the regression above and of the next test: complementary
     # half-planes of a window (their shared edge ends at 0.7861166892456167 in one and
     # ...166 in the other) intersect to one of them, whole; in a sampling of 2000 such
-    # pairs 1 % were wrong. Snap rounding (grid_size) gets them right.
+    # pairs 1 % were wrong. Snap rounding (grid_size) gets them right. This is GEOS
+    # itself, so it stays an expected failure; hexdesign.overlay, which combines the
+    # regions, catches the wrong answer and snap-rounds (tests/test_overlay.py).
     a = shapely.from_wkt(
         "POLYGON ((0 0, 0 19.30232372362575, 19.695112547163536 19.30232372362575, "
         "19.695112547163536 18.883081736268736, 0.7861166892456167 0, 0 0))"
@@ -528,16 +532,13 @@ def test_interference_forbidden_piece_lost_in_the_union():
     assert not allowed.contains(shapely.Point(x, y))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=shapely.errors.GEOSException,
-    reason="KindRegion.common: GEOS's overlay raises 'Unable to determine overlay result "
-    "geometry dimension' on the interference legs' sets; reported",
-)
 def test_interference_kind_common_overlay_does_not_raise(tmp_path, capsys):
     # Found by the long run (links of no thickness, legs sharing attachments, a window
-    # with negative radii): allowable_region returns, but the interference kind's common
-    # region raises a GEOSException, so summary() does, and `hexdesign region` exits 3.
+    # with negative radii): allowable_region returned, but the interference kind's common
+    # region raised a GEOSException, so summary() did, and `hexdesign region` exited 3.
+    # GEOS raised on a GeometryCollection of polygons and lines (the intersection of two
+    # legs' sets, which touch along segments) intersected with a third, empty, set.
+    # Fixed in hexdesign.overlay: area only at every step, snap rounding on failure.
     cone = JointLimit(frame="radial", cone=Cone((0.0, 0.0, 1.0), 15.0))
     legs = (
         Leg(1.0, 1.0, 0.0, 17.0),
@@ -558,6 +559,13 @@ def test_interference_kind_common_overlay_does_not_raise(tmp_path, capsys):
     )
     regions = hexdesign.allowable_region(problem)
     assert regions.summary()["kinds"]["interference"]["empty"] is True
+    assert regions.common.is_empty and "leg 3" in regions.empty_reason
+    # The command line: exit 0, not 3 (an internal error).
+    path = tmp_path / "problem.json"
+    path.write_text(json.dumps(problem_to_dict(problem)))
+    assert main(["region", str(path), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["kinds"]["interference"]["empty"] is True
 
 
 @seed(1995_07)
