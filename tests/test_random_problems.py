@@ -620,8 +620,11 @@ def test_the_strategy_draws_non_trivial_problems():
     # The comparisons above are worth something only if most grids cross boundaries.
     seen: Counter[str] = Counter()
 
+    # 200 draws, not 60: hypothesis mixes into its draws the constants it finds in the
+    # local source (hexdesign's modules and the tests), so any edit shifts them, and 60
+    # correlated draws put the extrinsic share at 63 % or 80 % (the bar), as they came.
     @seed(1995_11)
-    @_settings(60)
+    @_settings(200)
     @given(problem=strategies.problems(interference=False))
     def draw(problem):
         regions = hexdesign.allowable_region(problem, tolerance=1e-4)
