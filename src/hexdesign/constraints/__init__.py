@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import importlib
 from dataclasses import dataclass
+from functools import cached_property
 from types import ModuleType
 from typing import Literal
 
@@ -92,9 +93,12 @@ class KindRegion:
     window: tuple[float, float, float, float]
     feature: Literal["allowed", "forbidden"] = "allowed"
 
-    @property
+    @cached_property
     def common(self) -> shapely.Geometry:
-        """The allowable set of the whole robot for this kind (all legs at once)."""
+        """The allowable set of the whole robot for this kind (all legs at once).
+
+        Computed on first use, then kept (the legs' sets are immutable).
+        """
         return _intersection(self.legs, self.window)
 
     def feature_geometry(self, leg: int | None = None) -> shapely.Geometry:
