@@ -79,9 +79,13 @@ chord (a convex function is largest at a vertex), and the chord lies in the
   it outside the set lies in a triangle: moving towards the chord (which is in
   the set) it meets the boundary within ``h_j``.
 
-Intervals are bisected (all sets at once, with numpy) until every interval whose
+Intervals are split (all sets at once, with numpy) until every interval whose
 triangle's bounding box meets the window has ``h_j <= eps``; triangles outside
 the window are removed whole by the clip, so there the chords may stay coarse.
+An interval is split into ``n = ceil(sqrt(h_j / eps))`` equal parts at once (``h``
+shrinks like the square of the interval where the curvature varies little), into
+two where its triangle is not valid; the next round checks every part again, so
+the prediction only decides the cost, never the bound.
 An interval whose arc provably stays away from the window needs no valid triangle
 at all: on it ``t`` and ``psi`` are monotone, so ``w`` lies in a ball around the point
 of middle ``t`` and ``psi`` (radius ``(t_hi - t_lo) / (2 cos h) + t_hi tan h 2 sin(dpsi
@@ -92,6 +96,15 @@ lune (the disc is convex), and the chord may stay. This keeps nearly rank-one
 floating point) cheap.
 The bound is *a posteriori*: it is computed from the samples themselves, with no
 curvature estimate, and holds up to floating-point rounding of the samples.
+
+A *focus* (``ConeSections.polygons(focus=...)``) narrows the window further, per
+set, to a convex polygon ``F`` given by support lines: triangles beyond one of
+its lines, and discs beyond one, may stay coarse too. The inner polygon is still
+inside the set everywhere (its vertices are on the boundary); the outer one holds
+the set, and both are within ``eps`` of it, only inside ``F``. That is all an
+intersection with a region that ``F`` holds needs: designs outside the region
+stay outside. :func:`hexdesign.constraints.joints.compute` focuses each new
+section on its leg's current region.
 
 The boundary point found may lie outside the window: where the boundary crosses
 a window edge at a grazing angle ``a``, the polygon's and the set's crossings of
@@ -114,6 +127,8 @@ from .planar import EMPTY, Bound, Strips, _clip, strip_polygons
 __all__ = ["ConeSections", "cone_sections", "line_in_cone"]
 
 FloatArray = NDArray[np.float64]
+#: Where each set's polygon must be accurate: directions (k, 2) and levels (n, k).
+Focus = tuple[FloatArray, FloatArray]
 
 # sigma_2 / sigma_1 of M below this: rank one (the ignored part moves w by at
 # most 1e-9 |x|, far below any error bound in use).
@@ -123,14 +138,19 @@ _START = 32
 # Largest tangent turn accepted on one interval: keeps triangles well shaped
 # (|P_j Q_j| <= chord) and far from the pi at which they stop holding the arc.
 _MAX_TURN = 0.5 * np.pi
-# Bisection rounds; each halves the intervals that need it.
+# Refinement rounds; each splits the intervals that need it (into at least two).
 _MAX_ROUNDS = 80
+# Parts an interval of bound h is split into: ceil(_SPLIT_SAFETY sqrt(h / eps)), at
+# most _MAX_PARTS in one round (h shrinks like the square of the interval).
+_SPLIT_SAFETY = 1.0
+_MAX_PARTS = 64
 # The cut level is raised by this fraction above the window's largest c . w.
 _CUT_MARGIN = 1e-3
 # Sections refined together (polygons() works in chunks of this many).
 _CHUNK = 2048
 # Intervals split in one round beyond which refinement refuses to go on (a safety
-# net against pathological input: a chunk of _CHUNK sections never comes close).
+# net against pathological input: a chunk of _CHUNK sections never comes close);
+# the round makes at most twice as many, in _MAX_PARTS parts at most each.
 _MAX_INTERVALS = 2_000_000
 
 
@@ -181,20 +201,40 @@ class ConeSections:
         return self.values(x) >= 0.0
 
     def polygons(
-        self, window: tuple[float, float, float, float], eps: float, bound: Bound = "plain"
+        self,
+        window: tuple[float, float, float, float],
+        eps: float,
+        bound: Bound = "plain",
+        *,
+        focus: Focus | None = None,
     ) -> NDArray[np.object_]:
         """Each set as a convex polygon clipped to ``window``, within ``eps`` of it.
 
         ``bound="inner"`` (and ``"plain"``): inside the set; ``"outer"``: holds it.
         Half-planes, strips and wedges are exact whatever the bound.
+
+        ``focus = (u, levels)``, ``u`` (k, 2) directions and ``levels`` (n, k) or (k,):
+        set ``j`` needs its accuracy only inside the polygon ``F_j = {x : u . x <=
+        levels_j}`` (for example when it is to be intersected with a region that
+        ``F_j`` holds). Outside ``F_j`` its polygon may be coarser: still inside the set
+        (``"inner"``, ``"plain"``), but an ``"outer"`` polygon holds the set only within
+        ``F_j`` (and within ``eps`` of it only there), so intersect it with a subset of
+        ``F_j``.
         """
         out = np.full(len(self), EMPTY, dtype=object)
         if not len(self):
             return out
+        if focus is not None:
+            dirs, levels = focus
+            focus = (
+                np.asarray(dirs, float).reshape(-1, 2),
+                np.broadcast_to(np.asarray(levels, float), (len(self), len(dirs))),
+            )
         if len(self) > _CHUNK:  # bounded work per refinement: the cap below is never a limit
             for lo in range(0, len(self), _CHUNK):
-                out[lo : lo + _CHUNK] = self.take(slice(lo, lo + _CHUNK)).polygons(
-                    window, eps, bound
+                part = slice(lo, lo + _CHUNK)
+                out[part] = self.take(part).polygons(
+                    window, eps, bound, focus=None if focus is None else (focus[0], focus[1][part])
                 )
             return out
         kind = _classify(self, window, eps)
@@ -204,7 +244,10 @@ class ConeSections:
                 out[idx] = strip_polygons(_strips(self, code, idx, window, eps, bound), window)
         idx = np.flatnonzero(kind == _PLANE)
         if len(idx):
-            out[idx] = _section_polygons(_Sections.build(self, idx, window), window, eps, bound)
+            sub = None if focus is None else (focus[0], focus[1][idx])
+            out[idx] = _section_polygons(
+                _Sections.build(self, idx, window), window, eps, bound, focus=sub
+            )
         return out
 
     def arcs(self, window: tuple[float, float, float, float], eps: float) -> list[FloatArray]:
@@ -711,13 +754,30 @@ def _triangles(
     return Q, np.where(np.isfinite(h), h, np.inf), valid
 
 
+def _project(x: FloatArray, dirs: FloatArray) -> FloatArray:
+    """``x @ dirs.T`` for points (n, 2), without BLAS (whose threads slow thin products)."""
+    return x[:, :1] * dirs[:, 0] + x[:, 1:] * dirs[:, 1]
+
+
 def _sample(
-    sections: _Sections, window: tuple[float, float, float, float], eps: float, *, outer: bool
+    sections: _Sections,
+    window: tuple[float, float, float, float],
+    eps: float,
+    *,
+    outer: bool,
+    focus: Focus | None = None,
 ) -> tuple[NDArray[np.intp], FloatArray, NDArray[np.intp]]:
     """Refine every arc; return polygon vertices ``xy`` (v, 2) with their section ``rows``.
 
     Vertices of a section are in boundary order (``P_j``, with ``Q_j`` between
     them if ``outer``). The third array lists the sections that have a polygon.
+
+    Each round splits the intervals that need it into ``n`` equal parts at once,
+    ``n`` from the interval's own bound: ``h`` shrinks like the square of the
+    interval, so ``n = ceil(sqrt(h / eps))`` parts usually meet ``eps`` in one go
+    (the next round checks, and splits again where they do not). ``focus`` (see
+    :meth:`ConeSections.polygons`) narrows "the window" to each section's polygon
+    ``F``, for the triangles and discs as for the window itself.
     """
     xmin, ymin, xmax, ymax = window
     slack = 1e-9 * max(xmax - xmin, ymax - ymin)
@@ -758,15 +818,36 @@ def _sample(
             meets = (
                 (hi[:, 0] >= xmin) & (lo[:, 0] <= xmax) & (hi[:, 1] >= ymin) & (lo[:, 1] <= ymax)
             )
+            exhausted = (b - a) <= 1e-14 * np.maximum(1.0, sections.half_range[rows])
+            split = (~valid | (meets & (h > eps))) & ~exhausted
             # Arcs that provably stay away from the window need neither a valid
             # triangle nor a small one: their lunes (inside the disc, which is
             # convex) are clipped away whole.
-            centre, radius = sections.reach(rows, ta, tb, pa, pb)
+            idx = np.flatnonzero(split)
+            centre, radius = sections.reach(rows[idx], ta[idx], tb[idx], pa[idx], pb[idx])
             gap = np.maximum(np.abs(centre - centre_w) - half_w, 0.0)
             away = np.hypot(gap[:, 0], gap[:, 1]) > radius + slack
-            exhausted = (b - a) <= 1e-14 * np.maximum(1.0, sections.half_range[rows])
-            split = (~valid | (meets & (h > eps))) & ~exhausted & ~away
-            if split.sum() > _MAX_INTERVALS:  # pragma: no cover - a safety net
+            if focus is not None:
+                # The same, against each section's focus polygon: a triangle beyond one
+                # of its lines misses it, and so does a disc.
+                dirs, levels = focus
+                level = levels[rows[idx]] + slack
+                corner = np.minimum(
+                    np.minimum(_project(Pa[idx], dirs), _project(Pb[idx], dirs)),
+                    _project(Q[idx], dirs),
+                )
+                misses = np.any(corner + _project(off[idx], dirs) > level, axis=1)
+                far = np.any(_project(centre, dirs) - radius[:, None] > level, axis=1)
+                away |= far | (valid[idx] & misses)
+            split[idx[away]] = False
+            # Parts per interval: 2 where the triangle is not valid, else enough for h.
+            with np.errstate(invalid="ignore", over="ignore"):
+                want = np.ceil(_SPLIT_SAFETY * np.sqrt(h[split] / eps))
+            parts = np.where(
+                valid[split] & np.isfinite(want), np.clip(want, 2, _MAX_PARTS), 2
+            ).astype(np.intp)
+            made = int(parts.sum())
+            if len(parts) > _MAX_INTERVALS or made > 2 * _MAX_INTERVALS:  # pragma: no cover
                 # Stopping here would break the stated error bound: refuse instead.
                 raise ProblemTooLargeError(
                     f"cone sections need more than {_MAX_INTERVALS} arcs refined at once "
@@ -777,19 +858,37 @@ def _sample(
             pieces_a.append(a[keep])
             pieces_P.append(Pa[keep])
             pieces_Q.append(np.where(valid[keep, None], Q[keep], np.nan))
-            if not split.any():
+            if not len(parts):
                 break
             rows, a, b = rows[split], a[split], b[split]
             Pa, Ta, Pb, Tb = Pa[split], Ta[split], Pb[split], Tb[split]
             ta, tb, pa, pb = ta[split], tb[split], pa[split], pb[split]
-            mid = 0.5 * (a + b)
-            Pm, Tm, tm, pm = sections.evaluate(rows, mid)
-            rows = np.concatenate([rows, rows])
-            a, b = np.concatenate([a, mid]), np.concatenate([mid, b])
-            Pa, Pb = np.concatenate([Pa, Pm]), np.concatenate([Pm, Pb])
-            Ta, Tb = np.concatenate([Ta, Tm]), np.concatenate([Tm, Tb])
-            ta, tb = np.concatenate([ta, tm]), np.concatenate([tm, tb])
-            pa, pb = np.concatenate([pa, pm]), np.concatenate([pm, pb])
+            # Nodes of every split interval: a, the new points, b.
+            ends = np.cumsum(parts + 1)  # one past each interval's last node
+            begin = ends - parts - 1
+            n_nodes = int(ends[-1])
+            owner = np.repeat(np.arange(len(rows)), parts + 1)
+            j = np.arange(n_nodes) - begin[owner]
+            inner = (j > 0) & (j < parts[owner])
+            node = a[owner] + (b - a)[owner] * (j / parts[owner])
+            node[begin] = a
+            node[ends - 1] = b
+            nP = np.empty((n_nodes, 2))
+            nT = np.empty((n_nodes, 2))
+            nt = np.empty(n_nodes)
+            np_ = np.empty(n_nodes)
+            nP[begin], nT[begin], nt[begin], np_[begin] = Pa, Ta, ta, pa
+            nP[ends - 1], nT[ends - 1], nt[ends - 1], np_[ends - 1] = Pb, Tb, tb, pb
+            nP[inner], nT[inner], nt[inner], np_[inner] = sections.evaluate(
+                rows[owner[inner]], node[inner]
+            )
+            left = np.ones(n_nodes, bool)
+            left[ends - 1] = False  # every node but the last of its interval starts one
+            right = np.roll(left, 1)
+            rows = rows[owner[left]]
+            a, b = node[left], node[right]
+            Pa, Pb, Ta, Tb = nP[left], nP[right], nT[left], nT[right]
+            ta, tb, pa, pb = nt[left], nt[right], np_[left], np_[right]
         else:  # pragma: no cover - a safety net; convergence is geometric
             pieces_rows.append(rows)
             pieces_a.append(a)
@@ -818,10 +917,15 @@ def _sample(
 
 
 def _section_polygons(
-    sections: _Sections, window: tuple[float, float, float, float], eps: float, bound: Bound
+    sections: _Sections,
+    window: tuple[float, float, float, float],
+    eps: float,
+    bound: Bound,
+    *,
+    focus: Focus | None = None,
 ) -> NDArray[np.object_]:
     out = np.full(len(sections.kind), EMPTY, dtype=object)
-    rows, xy, present = _sample(sections, window, eps, outer=bound == "outer")
+    rows, xy, present = _sample(sections, window, eps, outer=bound == "outer", focus=focus)
     if not len(present):
         return out
     # Compact the row numbers for shapely's indices (each must be used).
