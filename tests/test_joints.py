@@ -246,6 +246,61 @@ def test_huge_nearly_parabolic_ellipse_stays_cheap():
     assert poly.contains(shapely.Point(9.9, 0.0)) and not poly.contains(shapely.Point(-9.9, 0.0))
 
 
+@pytest.mark.parametrize("bound", ["plain", "inner", "outer"])
+def test_focused_polygons_meet_their_bound_inside_the_focus(bound):
+    # Each set accurate only inside its own polygon F of support lines (a random
+    # convex polygon): inner polygons still inside the set everywhere, outer ones
+    # holding it inside F, and inside F every misclassified design within eps of the
+    # boundary, as without a focus; and no more vertices than without it.
+    rng = np.random.default_rng(11)
+    sets = _random_sections(rng, 400, rank_one=10)
+    window, eps = (-5.0, -5.0, 5.0, 5.0), 1e-2
+    dirs = joints._directions(16)
+    centres = rng.uniform(-4, 4, (len(sets), 1, 2))
+    blobs = centres + rng.normal(size=(len(sets), 6, 2)) * rng.uniform(0.2, 3, (len(sets), 1, 1))
+    levels = np.max(np.einsum("npj,kj->npk", blobs, dirs), axis=1)  # (n, k)
+    polys = sets.polygons(window, eps, bound, focus=(dirs, levels))
+    plain = sets.polygons(window, eps, bound)
+    fine = sets.arcs(window, eps / 100)
+    X = rng.uniform(-5, 5, (10000, 2))
+    values = sets.values(X)
+    truth = values >= 0.0
+    in_focus = np.all(X @ dirs.T <= levels[:, None, :], axis=2)  # (n, p)
+    fewer = 0
+    for i, poly in enumerate(polys):
+        assert shapely.is_valid(poly)
+        inside = np.asarray(shapely.contains_xy(poly, X[:, 0], X[:, 1]))
+        sure = np.abs(values[i]) > 1e-9
+        if bound in ("plain", "inner"):
+            assert not (inside & ~truth[i] & sure).any(), i
+        else:
+            assert not (~inside & truth[i] & sure & in_focus[i]).any(), i
+        wrong = (inside != truth[i]) & in_focus[i]
+        if wrong.any():
+            dist = _boundary_distance(fine[i], X[wrong])
+            assert dist.max() <= 1.02 * eps, (i, dist.max())
+        n_focus = len(shapely.get_coordinates(poly))
+        n_plain = len(shapely.get_coordinates(plain[i]))
+        assert n_focus <= n_plain + 8, i  # (clipping may add a few)
+        fewer += n_focus < n_plain
+    assert fewer >= 20
+
+
+def test_a_focus_that_misses_the_set_leaves_it_coarse():
+    # A circle of radius 1 and a focus far from it: no refinement at all (the first
+    # 32 chords), but still inside the disc.
+    M = np.array([[[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]]])
+    sets = cone_sections([[0, 0, 1]], [45.0], [[0, 0, 1]], M)
+    window = (-2.0, -2.0, 2.0, 2.0)
+    dirs = joints._directions(4)  # the box [1.5, 2] x [1.5, 2]
+    levels = np.array([2.0, 2.0, -1.5, -1.5])
+    coarse = sets.polygons(window, 1e-6, "inner", focus=(dirs, levels))[0]
+    full = sets.polygons(window, 1e-6, "inner")[0]
+    assert len(coarse.exterior.coords) == 34  # 33 points (the first twice) and the closing one
+    assert len(full.exterior.coords) > 300
+    assert coarse.area < np.pi and coarse.difference(full).area < 1e-12
+
+
 def test_empty_in_empty_out():
     sets = cone_sections(np.zeros((0, 3)), [], np.zeros((0, 3)), np.zeros((0, 3, 2)))
     assert len(sets.polygons((0, 0, 1, 1), 1e-3)) == 0
@@ -315,6 +370,143 @@ def test_a_leg_without_limits_is_free():
     kind = regions.kinds["joints"]
     assert kind.legs[2].equals(shapely.box(*regions.window.bounds))
     assert kind.why_empty == ("",) * 6
+
+
+def _rays_problem(n: int, bound_cone: bool = True) -> Problem:
+    """Merlet's robot on ``n`` rays from (0, 0, 50) (like the benchmarks), both cones."""
+    i = np.arange(n) + 0.5
+    z = 1.0 - 2.0 * i / n
+    r = np.sqrt(1.0 - z * z)
+    phi = np.pi * (3.0 - np.sqrt(5.0)) * i
+    ends = np.array([0.0, 0.0, 50.0]) + 5.0 * np.stack([r * np.cos(phi), r * np.sin(phi), z], 1)
+    base = JointLimit(cone=Cone((0.0, 0.0, 1.0), 30.0))
+    platform = JointLimit(cone=Cone((-0.3, 0.0, -1.0), 35.0)) if bound_cone else None
+    alpha = (35.0, 145.0, 155.0, 265.0, 275.0, 25.0)
+    beta = (85.0, 95.0, 205.0, 215.0, 325.0, 335.0)
+    return Problem(
+        legs=tuple(
+            Leg(a, b, 40.0, 65.0, base_joint=base, platform_joint=platform)
+            for a, b in zip(alpha, beta, strict=True)
+        ),
+        trajectories=tuple(
+            Trajectory(((0.0, 0.0, 50.0), tuple(float(v) for v in e))) for e in ends
+        ),
+    )
+
+
+@pytest.mark.parametrize("bound", ["plain", "inner", "outer"])
+def test_active_set_matches_every_section_on_a_grid(bound):
+    # 150 rays, a base and a platform cone per leg: 300 sections per leg and cone,
+    # of which the active set polygonises a few, each only near its leg's region.
+    # On a grid, against the exact values of every section: inner regions inside the
+    # exact set, outer ones holding it, and each misclassified design within the
+    # error bound of a boundary (|g| / L <= eps, L the Lipschitz constant of g).
+    problem = _rays_problem(150)
+    regions = hexdesign.allowable_region(problem, bound=bound)
+    ctx = Context(problem, stacked_geometry(problem), regions.window.bounds, regions.error_bound)
+    sets = joints.joint_sets(ctx, cone_polygons=False)
+    xs = np.linspace(*regions.window.R1, 101)
+    ys = np.linspace(*regions.window.r1, 101)
+    X = np.stack(np.meshgrid(xs, ys), axis=-1).reshape(-1, 2)
+    leg_of = sets.leg[sets.cone_rows]
+    kind = regions.kinds["joints"]
+    for leg in range(len(problem.legs)):
+        point = sets.point[sets.cone_rows]  # every ray starts at point 0's place: once
+        mine = np.flatnonzero((leg_of == leg) & ((point == 0) | (point % 2 == 1)))
+        cones = sets.cones.take(mine)
+        values = joints._cone_values(cones, X)[0]  # (sections, points)
+        lipschitz = np.sqrt(2.0) * (1.0 + cones.cos_half)[:, None]
+        exact = np.all(values >= -1e-9, axis=0)
+        inside = np.asarray(shapely.contains_xy(kind.legs[leg], X[:, 0], X[:, 1]))
+        near = np.min(np.abs(values) / lipschitz, axis=0) <= 1.01 * regions.error_bound
+        on_edge = np.any(
+            np.isclose(X, np.array(regions.window.bounds[:2]))
+            | np.isclose(X, regions.window.bounds[2:]),
+            axis=1,
+        )
+        wrong = (inside != exact) & ~on_edge
+        assert not (wrong & ~near).any(), (leg, int((wrong & ~near).sum()))
+        if bound == "inner":
+            assert not (inside & ~exact & ~near).any()
+        if bound == "outer":
+            assert not (exact & ~inside & ~on_edge).any(), leg
+        assert 0.2 < exact.mean() < 0.8
+
+
+def test_active_set_polygonises_few_sections():
+    # The point of the active set: of 2 x 201 distinct sections per leg, a few tens
+    # are polygonised; the regions are the same (within eps) as intersecting all.
+    problem = _rays_problem(200)
+    geo = stacked_geometry(problem)
+    window = hexdesign.regions.default_window(problem, geo)
+    ctx = Context(problem, geo, window.bounds, 1e-5 * window.size)
+    calls: list[int] = []
+    original = joints.ConeSections.polygons
+
+    def counting(self, *args, **kwargs):  # type: ignore[no-untyped-def]
+        calls.append(len(self))
+        return original(self, *args, **kwargs)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(joints.ConeSections, "polygons", counting)
+        kind = joints.compute(ctx)
+    assert 0 < sum(calls) < 6 * 2 * 201 // 4
+    every = joints.joint_sets(ctx)
+    for leg, region in enumerate(kind.legs):
+        rows = np.flatnonzero(every.leg == leg)
+        full = joints._intersect(every.polygons[rows], ctx)
+        diff = shapely.symmetric_difference(region, full)
+        assert diff.area <= 2 * ctx.eps * full.length, leg
+        assert shapely.hausdorff_distance(region, full) <= 2 * ctx.eps, leg
+
+
+def test_sections_at_equal_points_are_used_once():
+    # Two trajectories through the same point at the same orientation: that point's
+    # sections once; at another orientation, twice.
+    p, q, r = (0.0, 0.0, 30.0), (5.0, 0.0, 30.0), (0.0, 5.0, 30.0)
+    problem = _problem(
+        trajectories=(
+            Trajectory((p, q)),
+            Trajectory((p, r)),
+            Trajectory((p, r), orientation=(0.0, 10.0, 0.0)),
+        )
+    )
+    geo = stacked_geometry(problem)
+    assert joints._distinct_points(geo).tolist() == [0, 1, 3, 4, 5]
+
+
+def test_fast_screen_agrees_with_the_direct_values():
+    # The screen's g = c . w - (cos h - 1e-9) |w| from the expanded |w|^2, against the
+    # direct evaluation, within its stated bound e; near the apex it is the direct one.
+    rng = np.random.default_rng(5)
+    sets = _random_sections(rng, 800, rank_one=20)
+    X = rng.uniform(-5, 5, (300, 2))
+    screen = joints._Screen(sets)
+    g, e = screen.values(np.arange(len(sets)), X)
+    v, scale = joints._cone_values(sets, X)
+    direct = v + scale
+    size = np.linalg.norm(sets.offset, axis=1) + np.linalg.norm(sets.matrix, axis=(1, 2)) * 7.1
+    assert np.all(np.abs(g - direct) <= e[:, None] + 1e-13 * size[:, None])
+    assert (e == 0.0).sum() >= 10  # the sections with the apex near the points
+    assert np.all(e <= 1e-11 * size)
+    # Sub-batches and blocks of one section give the same values (to the bound).
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(joints, "_BLOCK", 1)
+        g1, e1 = screen.values(np.arange(10, 60), X)
+    assert np.allclose(e1, e[10:60], rtol=1e-12, atol=0.0)
+    assert np.all(np.abs(g1 - g[10:60]) <= 2 * e1[:, None])
+
+
+def test_support_polygon_is_valid_at_sharp_corners():
+    # Many support lines through one corner of a square: their corners, rounded,
+    # can cross; the polygon is their hull, valid, and holds the square.
+    square = np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 2.0], [0.0, 2.0]]) + 0.1
+    for k in (4, 32, 128, 256):
+        dirs = joints._directions(k)
+        poly = joints._support_polygon(joints._support_levels(square, dirs), dirs)
+        assert poly.is_valid and poly.geom_type == "Polygon"
+        assert poly.buffer(1e-12).contains(shapely.Polygon(square))
+        assert poly.area <= 6.0 * (1 + 1e-9) + (0 if k > 4 else 1e-9)
 
 
 def test_face_half_planes_are_the_papers_lines():

@@ -45,7 +45,8 @@ import shapely
 from numpy.typing import NDArray
 
 from ..conics import ConeSections, cone_sections
-from ..planar import EMPTY, Strips, _support_polygon, polygonal, strip_polygons
+from ..geometry import StackedGeometry
+from ..planar import EMPTY, Strips, polygonal, strip_polygons
 from ..problem import JointLimit, Problem
 from . import Context, KindRegion, label_trajectory
 
@@ -250,88 +251,287 @@ def compute(ctx: Context) -> KindRegion:
     Faces are exact half-planes.  Cone sections are convex, so, as for the maximal
     ellipses, only the sections that cut the current intersection are turned into
     polygons: a section holding every vertex of the (convex) intersection holds
-    all of it, exactly (``ConeSections.values`` at the vertices, to rounding).
+    all of it, exactly (to rounding). See :func:`_cut_by_cones`.
     """
     sets = joint_sets(ctx, cone_polygons=False)
+    n_legs = len(ctx.problem.legs)
     leg_of = sets.leg
     is_cone = np.zeros(len(sets.polygons), bool)
     is_cone[sets.cone_rows] = True
-    cone_index = np.full(len(sets.polygons), -1)
-    cone_index[sets.cone_rows] = np.arange(len(sets.cone_rows))
-    legs = []
-    for i in range(len(ctx.problem.legs)):
-        mine = leg_of == i
-        region = _faces_region(sets.lines[mine & ~is_cone], ctx)
-        cones = cone_index[mine & is_cone]
-        if len(cones) and not region.is_empty:
-            region = _cut_by_cones(region, sets.cones, cones, ctx)
-        legs.append(region)
+    regions = [_faces_region(sets.lines[(leg_of == i) & ~is_cone], ctx) for i in range(n_legs)]
+    # Equal path points (same point, same orientation) give equal sections: keep one.
+    distinct = np.zeros(sets.n_points, bool)
+    distinct[_distinct_points(ctx.geometry)] = True
+    cone_leg = leg_of[sets.cone_rows]
+    keep = distinct[sets.point[sets.cone_rows]]
+    groups = [np.flatnonzero(keep & (cone_leg == i)) for i in range(n_legs)]
+    legs = _cut_by_cones(regions, sets.cones, groups, ctx)
     why = tuple(
         _why_empty(ctx, joint_sets(ctx), i) if legs[i].is_empty else "" for i in range(len(legs))
     )
     return KindRegion(KIND, tuple(legs), why, ctx.window, FEATURE)
 
 
+def _distinct_points(geo: StackedGeometry) -> NDArray[np.intp]:
+    """One path point of each distinct (point, orientation): sorted indices into ``geo.points``."""
+    key = np.column_stack([geo.points, geo.rotations[geo.point_traj].reshape(-1, 9)]) + 0.0
+    key = np.ascontiguousarray(key)  # + 0.0: -0.0 and 0.0 are the same number, not the same bytes
+    rows = key.view(np.dtype((np.void, key.dtype.itemsize * key.shape[1]))).ravel()
+    _, first = np.unique(rows, return_index=True)
+    return np.sort(first)
+
+
+def _directions(k: int) -> NDArray[np.float64]:
+    angle = np.arange(k) * (2.0 * np.pi / k)
+    return np.stack([np.cos(angle), np.sin(angle)], axis=1)
+
+
+# Support polygons: the region's superset that the sections are tested against first
+# (32 sides), and the focus of the new sections' polygons (more sides: the closer it
+# is to the region, the fewer vertices a section needs).
+_SCREEN_DIRS = _directions(32)
+_FOCUS_DIRS = _directions(32)
+# Sections added per leg and round at most (the most violated first).
+_BATCH = 128
+# The first round's rough region: outer polygons within this many eps.
+_ROUGH = 1024.0
+
+
 def _cut_by_cones(
-    region: shapely.Geometry,
+    regions: list[shapely.Geometry],
     cones: ConeSections,
-    index: NDArray[np.intp],
+    groups: list[NDArray[np.intp]],
     ctx: Context,
     *,
-    start: int = 8,
-    batch: int = 16,
-) -> shapely.Geometry:
-    """``region`` (convex) intersected with the cone sections ``cones[index]``."""
-    active = np.zeros(len(index), bool)
-    settled = np.zeros(len(index), bool)
-    # First the sections with the least room at the region's centre.
-    centre = shapely.get_coordinates(region.centroid)
-    order = np.argsort(cones.take(index).values(centre)[:, 0])
-    new = np.zeros(len(index), bool)
-    new[order[:start]] = True
+    batch: int = _BATCH,
+) -> list[shapely.Geometry]:
+    """Each (convex) ``regions[i]`` intersected with the cone sections ``cones[groups[i]]``.
+
+    An active set, all legs at once: each round tests the sections not yet used
+    against the region's vertices (first against the polygon of its support lines,
+    which holds it, when the region has many vertices). A section holding every
+    vertex holds the (convex) region, and every later, smaller one: it is never
+    tested again. Of the others, the most violated section at each violated vertex
+    is added (the one that bounds the true intersection there), at most ``batch`` per
+    leg. The first round tests the region's edges at a few points too, so that it
+    finds sections all around.
+
+    The added sections of every leg are polygonised together, each accurate only
+    within a polygon ``F`` of support lines that holds the region it is intersected
+    with (see ``ConeSections.polygons(focus=...)``): a design outside that region
+    stays outside, whatever the new polygon says there. Later rounds take ``F`` around
+    the current region. The first round, whose region is still large (the window, or
+    the faces' region), first intersects rough outer polygons of its sections: that
+    holds the exact intersection, and ``F`` is taken around it; ``F`` itself is then
+    part of the intersection (an outer polygon holds its set only within ``F``).
+    """
+    regions = list(regions)
+    screen = _Screen(cones)
+    todo = [g if not r.is_empty else g[:0] for g, r in zip(groups, regions, strict=True)]
+    first = [True] * len(regions)
+    xmin, ymin, xmax, ymax = ctx.window
+    step = max(xmax - xmin, ymax - ymin) / 8.0
     while True:
-        active |= new
-        polys = cones.take(index[new]).polygons(ctx.window, ctx.eps, ctx.allowed_bound)
-        region = _intersect(np.append(polys, region), ctx)
-        if region.is_empty:
-            return EMPTY
-        rest = np.flatnonzero(~active & ~settled)
-        if not len(rest):
-            return region
-        verts = shapely.get_coordinates(region)
-        sub = cones.take(index[rest])
-        # A 16-gon of support lines holds the region: sections holding it are done.
-        hull = _support_polygon(verts) if len(verts) > 32 else verts
-        vals, scale = _cone_values(sub, hull)
-        cutting = np.any(vals < -scale, axis=1)
-        if cutting.sum() > _EXACT_TEST_LIMIT:
-            # Early rounds: too many candidates to test on every vertex; take the worst
-            # on the 16-gon (activating a section that does not cut is only extra work).
-            settled[rest[~cutting]] = True
-            idx = np.flatnonzero(cutting)
-            worst = np.min((vals + scale)[idx], axis=1)
-            new = np.zeros(len(index), bool)
-            new[rest[idx[np.argsort(worst)[:batch]]]] = True
-            continue
-        if cutting.any():
-            idx = np.flatnonzero(cutting)
-            vals_c, scale_c = _cone_values(sub.take(idx), verts)
-            still = np.any(vals_c < -scale_c, axis=1)
-            cutting[idx] = still
-            vals, scale = vals_c[still], scale_c[still]
-        settled[rest[~cutting]] = True
-        cut = rest[cutting]
-        if not len(cut):
-            return region
-        if len(cut) > batch:
-            worst = np.min(vals + scale, axis=1)
-            cut = cut[np.argsort(worst)[:batch]]
-        new = np.zeros(len(index), bool)
-        new[cut] = True
+        picks: list[NDArray[np.intp]] = []
+        owner: list[int] = []
+        rough: list[bool] = []
+        for i, region in enumerate(regions):
+            if not len(todo[i]):
+                continue
+            verts = shapely.get_coordinates(region)
+            rows = todo[i]
+            if len(verts) > 2 * len(_SCREEN_DIRS):
+                hull = _support_corners(_support_levels(verts, _SCREEN_DIRS), _SCREEN_DIRS)
+                g, e = screen.values(rows, hull)
+                rows = rows[np.any(g < -e[:, None], axis=1)]
+            pts = shapely.get_coordinates(shapely.segmentize(region, step)) if first[i] else verts
+            g, e = screen.values(rows, pts)
+            out = g < -e[:, None]
+            cutting = np.any(out, axis=1)
+            rows, g, out = rows[cutting], g[cutting], out[cutting]
+            if not len(rows):
+                todo[i] = rows
+                continue
+            # The most violated section at each violated point.
+            pick = np.unique(np.argmin(g[:, np.any(out, axis=0)], axis=0))
+            if len(pick) > batch:
+                pick = pick[np.argsort(g[pick].min(axis=1))[:batch]]
+            picks.append(rows[pick])
+            owner.append(i)
+            rough.append(first[i])
+            first[i] = False
+            todo[i] = np.delete(rows, pick)
+        if not picks:
+            return regions
+        sizes = [len(p) for p in picks]
+        parts = np.cumsum(sizes)[:-1]
+        levels = [_support_levels(shapely.get_coordinates(regions[i]), _FOCUS_DIRS) for i in owner]
+        bounds: list[shapely.Geometry | None] = [None] * len(owner)
+        first_round = [j for j, r in enumerate(rough) if r]
+        if first_round:
+            held = _rough_regions(
+                cones,
+                [picks[j] for j in first_round],
+                [regions[owner[j]] for j in first_round],
+                [levels[j] for j in first_round],
+                ctx,
+            )
+            for j, geom in zip(first_round, held, strict=True):
+                if geom.is_empty:
+                    levels[j] = np.full(len(_FOCUS_DIRS), -np.inf)
+                    bounds[j] = EMPTY
+                else:
+                    levels[j] = _support_levels(shapely.get_coordinates(geom), _FOCUS_DIRS)
+                    bounds[j] = _support_polygon(levels[j], _FOCUS_DIRS)
+        polys = cones.take(np.concatenate(picks)).polygons(
+            ctx.window,
+            ctx.eps,
+            ctx.allowed_bound,
+            focus=(_FOCUS_DIRS, np.repeat(np.array(levels), sizes, axis=0)),
+        )
+        for j, part in enumerate(np.split(polys, parts)):
+            i = owner[j]
+            extra = [] if bounds[j] is None else [bounds[j]]
+            regions[i] = _intersect(np.concatenate([part, extra, [regions[i]]]), ctx)
+            if regions[i].is_empty:
+                todo[i] = todo[i][:0]
 
 
-# Candidates beyond which a round skips the exact all-vertex test (see _cut_by_cones).
-_EXACT_TEST_LIMIT = 2000
+def _rough_regions(
+    cones: ConeSections,
+    picks: list[NDArray[np.intp]],
+    regions: list[shapely.Geometry],
+    levels: list[NDArray[np.float64]],
+    ctx: Context,
+) -> list[shapely.Geometry]:
+    """``regions[j]`` intersected with rough outer polygons of ``cones[picks[j]]``.
+
+    The polygons hold their sets within the focus ``levels[j]`` (which holds
+    ``regions[j]``), so the result holds the exact intersection.
+    """
+    sizes = [len(p) for p in picks]
+    coarse = cones.take(np.concatenate(picks)).polygons(
+        ctx.window,
+        _ROUGH * ctx.eps,
+        "outer",
+        focus=(_FOCUS_DIRS, np.repeat(np.array(levels), sizes, axis=0)),
+    )
+    parts = np.split(coarse, np.cumsum(sizes)[:-1])
+    return [_intersect(np.append(p, r), ctx) for p, r in zip(parts, regions, strict=True)]
+
+
+def _support_levels(verts: NDArray[np.float64], dirs: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``max_v u_k . v`` over the points (p, 2) for each direction ``u_k`` of ``dirs``, (k,)."""
+    proj = verts[:, :1] * dirs[:, 0] + verts[:, 1:] * dirs[:, 1]
+    return np.max(proj, axis=0)
+
+
+def _support_polygon(levels: NDArray[np.float64], dirs: NDArray[np.float64]) -> shapely.Geometry:
+    """The polygon ``{x : u_k . x <= levels_k}``, as the convex hull of its corners.
+
+    (Where several support lines pass through one point, rounding can make their
+    consecutive corners cross: the polygon through them would not be valid.)
+    """
+    return shapely.convex_hull(shapely.multipoints(_support_corners(levels, dirs)))
+
+
+def _support_corners(levels: NDArray[np.float64], dirs: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The corners of ``{x : u_k . x <= levels_k}`` (``dirs`` in angular order, turning by less than pi)."""
+    u1, u2 = dirs, np.roll(dirs, -1, axis=0)
+    h1, h2 = levels, np.roll(levels, -1)
+    det = u1[:, 0] * u2[:, 1] - u1[:, 1] * u2[:, 0]
+    return np.stack(
+        [(h1 * u2[:, 1] - u1[:, 1] * h2) / det, (u1[:, 0] * h2 - h1 * u2[:, 0]) / det], axis=1
+    )
+
+
+# Elements of a (sections x points) block evaluated at once by _Screen.values.
+_BLOCK = 1 << 20
+_U = np.finfo(float).eps / 2.0
+
+
+class _Screen:
+    r"""Fast membership of points in cone sections, with a rounding bound.
+
+    ``g = c . w - (cos h - 1e-9) |w|``: a point is outside section ``j`` (beyond
+    rounding) iff ``g < -e_j``. With ``c . w`` affine and ``|w|^2`` quadratic in the
+    design, both come from one matrix product with the monomials ``(1, x, y, x^2, xy,
+    y^2)``; expanding ``|w|^2`` can cancel, by at most ``delta = 64 u rho^2`` (``rho = |C|
+    + |M|_F max|x|`` bounds the sum of the absolute terms), so ``|w|`` is off by at most
+    ``delta / |w|``: ``e`` bounds all of it. Where ``|w|`` gets small next to ``rho`` (the
+    apex near the points) the section is evaluated directly instead (``e = 0``, the
+    tolerance ``1e-9 |w|`` of the direct evaluation).
+    """
+
+    def __init__(self, sets: ConeSections) -> None:
+        M, C, c = sets.matrix, sets.offset, sets.axis
+        m1, m2 = M[:, :, 0], M[:, :, 1]
+
+        def dot(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+            return np.einsum("ni,ni->n", a, b)
+
+        self.sets = sets
+        self.k = sets.cos_half - 1e-9
+        # Coefficients by rows (a section per column): the products below are then
+        # (points x 6) @ (6 x sections), a shape BLAS handles well with threads too.
+        self.coef = np.stack(
+            [
+                dot(c, C), dot(c, m1), dot(c, m2), np.zeros(len(sets)), np.zeros(len(sets)),
+                np.zeros(len(sets)), dot(C, C), 2 * dot(m1, C), 2 * dot(m2, C), dot(m1, m1),
+                2 * dot(m1, m2), dot(m2, m2),
+            ]
+        )  # fmt: skip
+        self.size_C = np.linalg.norm(C, axis=1)
+        self.size_M = np.sqrt(dot(m1, m1) + dot(m2, m2))
+
+    def values(
+        self, rows: NDArray[np.intp], pts: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``g`` (len(rows), p) at points ``pts`` (p, 2) and the rounding bound ``e`` (len(rows),)."""
+        g = np.empty((len(pts), len(rows)))  # transposed: a section per column
+        e = np.zeros(len(rows))
+        if not len(rows) or not len(pts):
+            return g.T, e
+        x, y = pts[:, 0], pts[:, 1]
+        mono = np.stack([np.ones_like(x), x, y, x * x, x * y, y * y], axis=1)  # (p, 6)
+        reach = float(np.sqrt(np.max(x * x + y * y)))
+        step = max(1, _BLOCK // len(pts))
+        for lo in range(0, len(rows), step):
+            r = rows[lo : lo + step]
+            block = g[:, lo : lo + step]
+            _matmul(mono, self.coef[:6, r], out=block)  # c . w
+            norm = _matmul(mono, self.coef[6:, r])  # |w|^2
+            norm = np.sqrt(np.maximum(norm, 0.0, out=norm), out=norm)
+            block -= self.k[r] * norm
+            rho = self.size_C[r] + self.size_M[r] * reach
+            low = norm.min(axis=0)
+            near = low < 1e-2 * rho
+            with np.errstate(divide="ignore"):
+                delta = 64.0 * _U * rho * rho
+                e[lo : lo + step] = np.abs(self.k[r]) * (delta / low + 4 * _U * rho) + 16 * _U * rho
+            if near.any():
+                idx = np.flatnonzero(near)
+                vals, scale = _cone_values(self.sets.take(r[idx]), pts)
+                block[:, idx] = (vals + scale).T
+                e[lo + idx] = 0.0
+        return g.T, e
+
+
+# Multiply-adds per matrix product below which OpenBLAS stays on one thread: its
+# threads make these thin products tens of times slower on a loaded machine.
+_GEMM_SIZE = 1 << 17
+
+
+def _matmul(
+    a: NDArray[np.float64], b: NDArray[np.float64], out: NDArray[np.float64] | None = None
+) -> NDArray[np.float64]:
+    """``a @ b`` for a thin ``a`` (p, k), by blocks of ``b``'s columns (see :data:`_GEMM_SIZE`)."""
+    if out is None:
+        out = np.empty((a.shape[0], b.shape[1]))
+    step = max(1, _GEMM_SIZE // max(1, a.shape[0] * a.shape[1]))
+    for lo in range(0, b.shape[1], step):
+        np.matmul(a, b[:, lo : lo + step], out=out[:, lo : lo + step])
+    return out
 
 
 def _cone_values(
