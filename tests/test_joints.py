@@ -560,6 +560,22 @@ def test_why_empty_names_leg_joint_face_and_trajectory():
     )
 
 
+def test_reasons_come_from_the_empty_legs_polygons_alone():
+    # compute() polygonises every section of the empty legs only, for their reasons:
+    # the same reasons as from every polygon. Legs 2 and 3 empty, leg 1 not.
+    problem = _problem(
+        base_joint=JointLimit(frame="radial", cone=Cone((0.3, 0.0, 1.0), 20.0)),
+        trajectories=(Trajectory(((-5.0, 0.0, 30.0), (5.0, 3.0, 30.0)), name="wide"),),
+    )
+    ctx = Context(problem, stacked_geometry(problem), problem.window.bounds, 1e-3)  # type: ignore[union-attr]
+    kind = joints.compute(ctx)
+    every = joints.joint_sets(ctx)
+    empty = [g.is_empty for g in kind.legs]
+    assert any(empty) and not all(empty)
+    for i, geom in enumerate(kind.legs):
+        assert kind.why_empty[i] == (joints._why_empty(ctx, every, i) if geom.is_empty else "")
+
+
 def test_geojson_has_a_joints_feature():
     regions = hexdesign.allowable_region(hexdesign.example_problem("merlet-pyramid"))
     data = hexdesign.to_geojson(regions)

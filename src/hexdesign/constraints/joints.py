@@ -164,7 +164,8 @@ class JointSets:
     """The allowed set of every limit (face or cone) at every path point.
 
     Rows are ordered (limit, point): row ``r`` is limit ``r // n_points`` of the
-    :class:`LimitTable` at path point ``r % n_points`` of the stacked geometry.
+    :class:`LimitTable` at path point ``r % n_points`` of the stacked geometry (at
+    path point ``point[r]`` when only some points were asked for).
 
     Attributes
     ----------
@@ -207,22 +208,32 @@ class JointSets:
         return self.limits.leg[self.limit]
 
 
-def joint_sets(ctx: Context, *, cone_polygons: bool = True) -> JointSets:
+def joint_sets(
+    ctx: Context,
+    *,
+    cone_polygons: bool = True,
+    face_polygons: bool = True,
+    points: NDArray[np.intp] | None = None,
+) -> JointSets:
     """Every joint limit's allowed set at every path point, vectorised over limits and points.
 
-    With ``cone_polygons=False`` the cone rows' polygons are left empty (callers
-    that polygonise only the cones that matter, like :func:`compute`).
+    With ``cone_polygons=False`` (``face_polygons=False``) the cone (face) rows'
+    polygons are left empty, for callers that polygonise only the sets that matter,
+    like :func:`compute`; ``points`` (indices into ``StackedGeometry.points``) keeps
+    those path points only.
     """
     geo = ctx.geometry
     table = limit_table(ctx.problem)
-    q, n_pts = len(table), len(geo.points)
+    chosen = np.arange(len(geo.points)) if points is None else np.asarray(points, np.intp)
+    q, n_pts = len(table), len(chosen)
+    traj = geo.point_traj[chosen]
     vec = table.base_vectors(geo.rotations)  # (n_traj, q, 3)
-    vec = vec[geo.point_traj]  # (n_pts, q, 3)
-    M = geo.M[geo.point_traj][:, table.leg]  # (n_pts, q, 3, 2)
+    vec = vec[traj]  # (n_pts, q, 3)
+    M = geo.M[traj][:, table.leg]  # (n_pts, q, 3, 2)
     # Row order (limit, point).
     vec = np.swapaxes(vec, 0, 1).reshape(-1, 3)
     M = np.swapaxes(M, 0, 1).reshape(-1, 3, 2)
-    C = np.broadcast_to(geo.points, (q, n_pts, 3)).reshape(-1, 3)
+    C = np.broadcast_to(geo.points[chosen], (q, n_pts, 3)).reshape(-1, 3)
     rows_cone = np.repeat(table.is_cone, n_pts)
     polygons = np.full(q * n_pts, EMPTY, dtype=object)
     lines = np.full((q * n_pts, 3), np.nan)
@@ -233,7 +244,8 @@ def joint_sets(ctx: Context, *, cone_polygons: bool = True) -> JointSets:
         w = np.einsum("nij,ni->nj", M[faces], unit)  # (M^T n) . x <= -C . n
         level = -np.einsum("ni,ni->n", C[faces], unit)
         strips = Strips.from_linear(w, np.full(len(faces), -np.inf), level)
-        polygons[faces] = strip_polygons(strips, ctx.window)
+        if face_polygons:
+            polygons[faces] = strip_polygons(strips, ctx.window)
         lines[faces] = np.column_stack([strips.u, strips.hi])
 
     cone_rows = np.flatnonzero(rows_cone)
@@ -241,7 +253,7 @@ def joint_sets(ctx: Context, *, cone_polygons: bool = True) -> JointSets:
     cones = cone_sections(vec[cone_rows], half, C[cone_rows], M[cone_rows])
     if len(cone_rows) and cone_polygons:
         polygons[cone_rows] = cones.polygons(ctx.window, ctx.eps, ctx.allowed_bound)
-    point = np.tile(np.arange(n_pts), q)
+    point = np.tile(chosen, q)
     return JointSets(table, point, geo.point_traj[point], polygons, lines, cones, cone_rows)
 
 
@@ -253,23 +265,31 @@ def compute(ctx: Context) -> KindRegion:
     polygons: a section holding every vertex of the (convex) intersection holds
     all of it, exactly (to rounding). See :func:`_cut_by_cones`.
     """
-    sets = joint_sets(ctx, cone_polygons=False)
+    # Equal path points (same point, same orientation) give equal sets: one of each.
+    sets = joint_sets(
+        ctx, cone_polygons=False, face_polygons=False, points=_distinct_points(ctx.geometry)
+    )
     n_legs = len(ctx.problem.legs)
     leg_of = sets.leg
     is_cone = np.zeros(len(sets.polygons), bool)
     is_cone[sets.cone_rows] = True
     regions = [_faces_region(sets.lines[(leg_of == i) & ~is_cone], ctx) for i in range(n_legs)]
-    # Equal path points (same point, same orientation) give equal sections: keep one.
-    distinct = np.zeros(sets.n_points, bool)
-    distinct[_distinct_points(ctx.geometry)] = True
     cone_leg = leg_of[sets.cone_rows]
-    keep = distinct[sets.point[sets.cone_rows]]
-    groups = [np.flatnonzero(keep & (cone_leg == i)) for i in range(n_legs)]
+    groups = [np.flatnonzero(cone_leg == i) for i in range(n_legs)]
     legs = _cut_by_cones(regions, sets.cones, groups, ctx)
-    why = tuple(
-        _why_empty(ctx, joint_sets(ctx), i) if legs[i].is_empty else "" for i in range(len(legs))
-    )
-    return KindRegion(KIND, tuple(legs), why, ctx.window, FEATURE)
+    why = [""] * n_legs
+    empty = [i for i, g in enumerate(legs) if g.is_empty]
+    if empty:
+        # The reasons need every set of those legs, at every path point, as a polygon
+        # (and only of those legs).
+        full = joint_sets(ctx, cone_polygons=False)
+        rows = np.flatnonzero(np.isin(full.leg[full.cone_rows], empty))
+        full.polygons[full.cone_rows[rows]] = full.cones.take(rows).polygons(
+            ctx.window, ctx.eps, ctx.allowed_bound
+        )
+        for i in empty:
+            why[i] = _why_empty(ctx, full, i)
+    return KindRegion(KIND, tuple(legs), tuple(why), ctx.window, FEATURE)
 
 
 def _distinct_points(geo: StackedGeometry) -> NDArray[np.intp]:
@@ -286,10 +306,11 @@ def _directions(k: int) -> NDArray[np.float64]:
     return np.stack([np.cos(angle), np.sin(angle)], axis=1)
 
 
-# Support polygons: the region's superset that the sections are tested against first
-# (32 sides), and the focus of the new sections' polygons (more sides: the closer it
-# is to the region, the fewer vertices a section needs).
-_SCREEN_DIRS = _directions(32)
+# Support polygons: the region's supersets that the sections are tested against
+# first, coarse to fine (most sections hold the octagon already), and the focus of
+# the new sections' polygons (the closer it is to the region, the fewer vertices a
+# section needs, but the more each test costs).
+_SCREEN_DIRS = tuple(_directions(k) for k in (8, 16, 32, 64))
 _FOCUS_DIRS = _directions(32)
 # Sections added per leg and round at most (the most violated first).
 _BATCH = 128
@@ -308,8 +329,8 @@ def _cut_by_cones(
     """Each (convex) ``regions[i]`` intersected with the cone sections ``cones[groups[i]]``.
 
     An active set, all legs at once: each round tests the sections not yet used
-    against the region's vertices (first against the polygon of its support lines,
-    which holds it, when the region has many vertices). A section holding every
+    against the region's vertices (first against polygons of its support lines,
+    which hold it, when the region has many vertices). A section holding every
     vertex holds the (convex) region, and every later, smaller one: it is never
     tested again. Of the others, the most violated section at each violated vertex
     is added (the one that bounds the true intersection there), at most ``batch`` per
@@ -340,9 +361,11 @@ def _cut_by_cones(
                 continue
             verts = shapely.get_coordinates(region)
             rows = todo[i]
-            if len(verts) > 2 * len(_SCREEN_DIRS):
-                hull = _support_corners(_support_levels(verts, _SCREEN_DIRS), _SCREEN_DIRS)
-                g, e = screen.values(rows, hull)
+            for dirs in _SCREEN_DIRS:
+                # Polygons of support lines, coarse to fine: each holds the region.
+                if len(verts) <= 2 * len(dirs) or not len(rows):
+                    break
+                g, e = screen.values(rows, _support_corners(_support_levels(verts, dirs), dirs))
                 rows = rows[np.any(g < -e[:, None], axis=1)]
             pts = shapely.get_coordinates(shapely.segmentize(region, step)) if first[i] else verts
             g, e = screen.values(rows, pts)
