@@ -59,6 +59,9 @@ _EMPTY, _ALL, _STRIP, _ELLIPSE = 0, 1, 2, 3
 _COARSE_CHORDS = 64
 # Relative size under which an eigenvalue of L^T L counts as zero.
 _RANK_TOL = 1e-12
+# Part of the size of |L x + m|^2 - rho^2 in the window under which a strip's
+# dropped term counts as rounding (see quadratic_set_family).
+_EXACT = 2.0**-46
 # Sets thinner than this fraction of the window are empty (their area is rounding).
 _THIN = 1e-12
 # Polygon vertices built in one call beyond which an ellipse batch is refused.
@@ -224,7 +227,15 @@ class QuadraticSets:
         return out
 
 
-def quadratic_sets(L: FloatArray, m: FloatArray, rho2: FloatArray) -> QuadraticSets:
+def quadratic_sets(
+    L: FloatArray,
+    m: FloatArray,
+    rho2: FloatArray,
+    *,
+    window: tuple[float, float, float, float] | None = None,
+    eps: float | None = None,
+    bound: Bound = "plain",
+) -> QuadraticSets:
     """Classify the sets ``{x : |L x + m|^2 <= rho2}``.
 
     Parameters
@@ -232,6 +243,11 @@ def quadratic_sets(L: FloatArray, m: FloatArray, rho2: FloatArray) -> QuadraticS
     L : (n, k, 2) array
     m : (n, k) array
     rho2 : (n,) array, the squared radius (may be negative: empty set)
+    window, eps, bound
+        The window, error bound and bound of the polygons to be drawn
+        (:meth:`QuadraticSets.polygons`), given together or not at all: the
+        strips of nearly degenerate sets are fitted to them (see
+        :func:`quadratic_set_family`).
 
     Examples
     --------
@@ -243,25 +259,83 @@ def quadratic_sets(L: FloatArray, m: FloatArray, rho2: FloatArray) -> QuadraticS
     >>> sets.contains(np.array([[0.5, 0.5], [2.5, 100.0]])).tolist()
     [[True, False], [False, True]]
     """
-    return quadratic_set_family(L, m, (rho2,))[0]
+    return quadratic_set_family(L, m, (rho2,), window=window, eps=eps, bounds=(bound,))[0]
 
 
 def quadratic_set_family(
-    L: FloatArray, m: FloatArray, rho2s: tuple[FloatArray, ...]
+    L: FloatArray,
+    m: FloatArray,
+    rho2s: tuple[FloatArray, ...],
+    *,
+    window: tuple[float, float, float, float] | None = None,
+    eps: float | None = None,
+    bounds: tuple[Bound, ...] | None = None,
 ) -> tuple[QuadraticSets, ...]:
     """:func:`quadratic_sets` for several radii at once: the sets share centres and axes.
 
     One classification of ``L`` and ``m`` serves every ``rho2`` of ``rho2s``
-    (the maximal and minimal ellipses of a leg at the same points, say).
+    (the maximal and minimal ellipses of a leg at the same points, say);
+    ``bounds`` (default all ``"plain"``) gives the polygon bound of each.
 
     >>> L = np.array([[[1.0, 0.0], [0.0, 2.0]]])
     >>> big, small = quadratic_set_family(L, np.zeros((1, 2)), (np.array([4.0]), np.array([1.0])))
     >>> big.semi.tolist(), small.semi.tolist()
     ([[2.0, 1.0]], [[1.0, 0.5]])
+
+    **Nearly degenerate sets.**  With ``Q = L^T L = lam_b v_b v_b^T + lam_s v_s v_s^T``,
+    ``t_b = v_b . x``, ``t_s = v_s . x``, ``g = L^T m``, ``g_b = v_b . g`` and
+    ``g_s = v_s . g``::
+
+        |L x + m|^2 - rho2 = lam_b t_b^2 + 2 g_b t_b + |m|^2 - rho2 + q(t_s),
+        q(t) = lam_s t^2 + 2 g_s t.
+
+    A set with ``lam_s <= _RANK_TOL lam_b`` is drawn as a strip in ``t_b``, ``q``
+    replaced by a constant: as an ellipse, a million times longer than wide or
+    more, it would need too many vertices, and its far centre rounds badly.
+
+    * Without a window ``q`` is dropped, which is exact for ``lam_s = 0`` only (enough
+      to classify, and for bounding boxes, where a strip counts as unbounded).
+    * With a window, ``q`` is replaced by an end of its exact range ``[q_lo, q_hi]``
+      over the window's ``t_s`` (``q`` is a convex parabola: its values at the ends
+      and at its vertex, clipped).  ``q_hi`` gives a strip inside the set, within the
+      window: for bounds ``"inner"`` and ``"plain"`` (like the inscribed polygons of
+      ellipses).  ``q_lo`` gives one that holds it: for ``"outer"``.  The strips and
+      the set share the centre line ``t_b = -g_b / lam_b``, and on each line ``t_s =
+      const`` the set's half-width ``sqrt(max(0, g_b^2 - lam_b (|m|^2 - rho2 + q))) /
+      lam_b`` lies between ``w_hi`` and ``w_lo``, those of the strips of ``q_hi`` and
+      ``q_lo``.  So a design in one of the strip and the set but not the other is
+      within ``h = w_lo - w_hi`` of the set's boundary, along its own line.  Except
+      beyond a tip (``w_hi = 0``): an ``"outer"`` strip goes on past it, away from
+      the set, and then ``h`` is infinite (unless the strip is thinner than
+      :func:`strip_polygons` draws: it is dropped).
+    * When ``q_hi - q_lo`` is rounding, below ``2^-46`` of ``|m|^2 + |rho2| +
+      X (2 |g_b| + lam_b X)`` (the size of the terms in the window, ``X`` its
+      farthest corner from the origin), the strip of ``q_hi`` is exact for every
+      bound, ``h = 0``.  This covers ``lam_s = 0``, whose computed ``g_s`` is rounding;
+      only a sliver thinner than ``sqrt(rounding)``, as at any tangency, can be lost.
+    * A set with ``h > eps`` is an exact ellipse after all: its polygon is within
+      ``eps`` like every ellipse's, or refused (:class:`~hexdesign.errors.ProblemTooLargeError`).
+
+    So only the sets of rank one depend on ``window``, ``eps`` and ``bounds``; classified
+    without a window they are strips, or empty with semi-axes 1 (an empty set of rank
+    two has semi-axes 0).
+
+    Hence every strip keeps its bound and the error bound ``eps`` of the
+    polygons.  As ``|g_s| <= sqrt(lam_s) |m|``, ``q_hi - q_lo <= 2 sqrt(lam_s) |m| T +
+    lam_s T^2`` (``T`` the largest ``|t_s|`` in the window) and ``h <= (q_hi -
+    q_lo) / (2 lam_b w_hi)``: ellipses come back only for slivers, or for tolerances
+    far below the usual with ``lam_s`` close to ``_RANK_TOL lam_b``.
     """
     L = np.asarray(L, float)
     m = np.asarray(m, float)
     n = len(L)
+    if (window is None) != (eps is None):
+        raise ValueError("window and eps: both or neither")
+    plain: Bound = "plain"
+    sides = (plain,) * len(rho2s) if bounds is None else tuple(bounds)
+    if len(sides) != len(rho2s):
+        raise ValueError(f"{len(sides)} bounds for {len(rho2s)} radii")
+    radii = [np.broadcast_to(np.asarray(rho2, float), (n,)) for rho2 in rho2s]
     l0, l1 = L[:, :, 0], L[:, :, 1]
     # Row-wise dot products (einsum's plain reduction: faster than sum of products).
     a = np.einsum("nk,nk->n", l0, l0)
@@ -295,9 +369,60 @@ def quadratic_set_family(
     rank1 = ~rank2 & ~rank0
     axes = np.stack([v_small, v_big], axis=2)  # columns, ascending eigenvalues
 
+    # Strips: lam1 t^2 + 2 gt t + c + q* <= 0 with t = v . x (see the docstring).
+    u = np.zeros((n, 2))
+    u[:, 0] = 1.0
+    strip = np.flatnonzero(rank1)
+    discs: list[FloatArray] = []  # per radius: the discriminant of each strip
+    redo: list[NDArray[np.bool_]] = []  # per radius: the strips that are ellipses after all
+    if len(strip):
+        v = v_big[strip]
+        lam1 = lam_big[strip]
+        gt = v[:, 0] * g[strip, 0] + v[:, 1] * g[strip, 1]
+        u[strip] = v
+        q_lo = q_hi = np.zeros(len(strip))
+        if window is not None:
+            # The range of q over the window's t_s: a convex parabola's ends and vertex.
+            xmin, ymin, xmax, ymax = window
+            cx = np.array([xmin, xmax, xmax, xmin])
+            cy = np.array([ymin, ymin, ymax, ymax])
+            vs, ls = v_small[strip], lam_small[strip]
+            gs = vs[:, 0] * g[strip, 0] + vs[:, 1] * g[strip, 1]
+            ts = vs[:, 0:1] * cx + vs[:, 1:2] * cy
+            s0, s1 = ts.min(axis=1), ts.max(axis=1)
+            with np.errstate(divide="ignore", over="ignore"):
+                tv = np.divide(-gs, ls, out=np.where(gs > 0.0, -np.inf, np.inf), where=ls > 0.0)
+            tv = np.clip(tv, s0, s1)
+            q0, q1, qv = (ls * s0 + 2 * gs) * s0, (ls * s1 + 2 * gs) * s1, (ls * tv + 2 * gs) * tv
+            q_hi = np.maximum(q0, q1)
+            q_lo = np.minimum(np.minimum(q0, q1), qv)
+            far = float(np.sqrt(np.max(cx * cx + cy * cy)))
+            size = mm[strip] + far * (2.0 * np.abs(gt) + lam1 * far)
+            reach = float(np.hypot(xmax - xmin, ymax - ymin))  # as in strip_polygons
+        for rho2, bound in zip(radii, sides, strict=True):
+            c = mm[strip] - rho2[strip]
+            disc_lo = gt**2 - lam1 * (c + q_lo)  # the widest strip
+            disc_hi = gt**2 - lam1 * (c + q_hi)  # the narrowest
+            disc = disc_hi
+            fall = np.zeros(len(strip), dtype=bool)
+            if window is not None:
+                assert eps is not None
+                w_lo = np.sqrt(np.maximum(disc_lo, 0.0)) / lam1
+                h = w_lo - np.sqrt(np.maximum(disc_hi, 0.0)) / lam1
+                exact = q_hi - q_lo <= _EXACT * (size + np.abs(rho2[strip]))
+                if bound == "outer":  # past a tip, unless strip_polygons drops it as thin
+                    h = np.where((disc_hi <= 0.0) & (2.0 * w_lo > _THIN * reach), np.inf, h)
+                    disc = np.where(exact, disc_hi, disc_lo)
+                fall = ~exact & (h > eps) & (ls > 0.0)
+            discs.append(disc)
+            redo.append(fall)
+
     # Ellipses: (x - x0)^T Q (x - x0) <= k, with k = x0^T Q x0 - |m|^2 + rho2.
+    is_ell = rank2.copy()
+    for fall in redo:
+        is_ell[strip[fall]] = True
     center = np.zeros((n, 2))
-    ell = np.flatnonzero(rank2)
+    ell = np.flatnonzero(is_ell)
     if len(ell):
         lam = np.stack([lam_small[ell], lam_big[ell]], axis=1)
         gi = g[ell]
@@ -310,34 +435,28 @@ def quadratic_set_family(
         x0_local = -gl / lam
         k0 = lam[:, 0] * x0_local[:, 0] ** 2 + lam[:, 1] * x0_local[:, 1] ** 2 - mm[ell]
         center[ell] = x0_local[:, 0:1] * vs + x0_local[:, 1:2] * vb
-    # Strips: lam t^2 + 2 gt t + c <= 0 with t = v . x.
-    u = np.zeros((n, 2))
-    u[:, 0] = 1.0
-    strip = np.flatnonzero(rank1)
-    if len(strip):
-        v = v_big[strip]
-        lam1 = lam_big[strip]
-        gt = v[:, 0] * g[strip, 0] + v[:, 1] * g[strip, 1]
-        u[strip] = v
 
     out = []
-    for rho2 in rho2s:
-        rho2 = np.broadcast_to(np.asarray(rho2, float), (n,))
+    for j, rho2 in enumerate(radii):
         kind = np.full(n, _EMPTY, dtype=np.int8)
         semi = np.ones((n, 2))
-        if len(ell):
-            k = k0 + rho2[ell]
-            kind[ell[k > 0.0]] = _ELLIPSE
-            semi[ell] = np.sqrt(np.maximum(k, 0.0)[:, None] / lam)
         lo = np.full(n, np.inf)
         hi = np.full(n, -np.inf)
         if len(strip):
-            disc = gt**2 - lam1 * (mm[strip] - rho2[strip])
-            ok = disc > 0.0
+            disc, fall = discs[j], redo[j]
+            ok = (disc > 0.0) & ~fall
             root = np.sqrt(np.maximum(disc, 0.0))
             lo[strip] = np.where(ok, (-gt - root) / lam1, np.inf)
             hi[strip] = np.where(ok, (-gt + root) / lam1, -np.inf)
             kind[strip[ok]] = _STRIP
+        if len(ell):
+            mine = rank2[ell]  # the ellipses of this radius (others of ell: its strips)
+            if len(strip):
+                mine = mine.copy()
+                mine[np.searchsorted(ell, strip[redo[j]])] = True
+            k = k0 + rho2[ell]
+            kind[ell[mine & (k > 0.0)]] = _ELLIPSE
+            semi[ell[mine]] = np.sqrt(np.maximum(k[mine], 0.0)[:, None] / lam[mine])
         kind[rank0 & (mm - rho2 <= 0.0)] = _ALL
         out.append(QuadraticSets(kind, center, axes, semi, Strips(u, lo, hi)))
     return tuple(out)

@@ -34,6 +34,7 @@ from numpy.typing import NDArray
 from ..geometry import StackedGeometry, row_labels
 from ..planar import (
     EMPTY,
+    Bound,
     QuadraticSets,
     Strips,
     intersect_groups,
@@ -63,16 +64,26 @@ def _limits(problem: Problem) -> tuple[NDArray[np.float64], NDArray[np.float64]]
 
 
 def _point_sets(
-    geo: StackedGeometry, rho: NDArray[np.float64], rows: NDArray[np.intp] | None = None
+    geo: StackedGeometry,
+    rho: NDArray[np.float64],
+    rows: NDArray[np.intp] | None = None,
+    ctx: Context | None = None,
+    bound: Bound = "plain",
 ) -> QuadraticSets:
-    """The ellipses ``|C + M_i x| <= rho_i`` at path points (all, or ``rows``), ordered (leg, point)."""
-    return _point_set_family(geo, (rho,), rows)[0]
+    """The ellipses ``|C + M_i x| <= rho_i`` at path points (all, or ``rows``), ordered (leg, point).
+
+    With ``ctx``, fitted to its window and eps for polygons of ``bound``
+    (:func:`~hexdesign.planar.quadratic_set_family`).
+    """
+    return _point_set_family(geo, (rho,), rows, ctx, (bound,))[0]
 
 
 def _point_set_family(
     geo: StackedGeometry,
     rhos: tuple[NDArray[np.float64], ...],
     rows: NDArray[np.intp] | None = None,
+    ctx: Context | None = None,
+    bounds: tuple[Bound, ...] | None = None,
 ) -> tuple[QuadraticSets, ...]:
     """:func:`_point_sets` for several radii per leg, sharing one classification."""
     rows = np.arange(len(geo.points)) if rows is None else rows
@@ -80,17 +91,44 @@ def _point_set_family(
     n_pts, n_legs = M.shape[:2]
     L = np.swapaxes(M, 0, 1).reshape(-1, 3, 2)
     m = np.broadcast_to(geo.points[rows], (n_legs, n_pts, 3)).reshape(-1, 3)
-    return quadratic_set_family(L, m, tuple(np.repeat(rho**2, n_pts) for rho in rhos))
+    rho2s = tuple(np.repeat(rho**2, n_pts) for rho in rhos)
+    if ctx is None:
+        return quadratic_set_family(L, m, rho2s)
+    return quadratic_set_family(L, m, rho2s, window=ctx.window, eps=ctx.eps, bounds=bounds)
 
 
-def _end_sets(geo: StackedGeometry, problem: Problem) -> tuple[QuadraticSets, QuadraticSets]:
-    """The maximal and minimal ellipses at the distinct path points (cached on ``geo``)."""
+def _end_sets(
+    geo: StackedGeometry, problem: Problem, ctx: Context | None = None
+) -> tuple[QuadraticSets, QuadraticSets]:
+    """The maximal and minimal ellipses at the distinct path points (cached on ``geo``).
+
+    With ``ctx``, fitted to its window and eps, with the allowed and forbidden bounds.
+    Only sets of rank one depend on those; without any, the sets classified without
+    a window (for the default window) serve as they are.
+    """
     rho_min, rho_max = _limits(problem)
-    key = ("end_sets", rho_min.tobytes(), rho_max.tobytes())
+    base = ("end_sets", rho_min.tobytes(), rho_max.tobytes())
+    key = base if ctx is None else (*base, ctx.window, ctx.eps, ctx.bound)
     if key not in geo.cache:
-        geo.cache[key] = _point_set_family(geo, (rho_max, rho_min), _distinct_points(geo))
+        free = geo.cache.get(base)
+        if free is not None and not any(map(_has_rank_one, free)):
+            geo.cache[key] = free
+        else:
+            bounds = None if ctx is None else (ctx.allowed_bound, ctx.forbidden_bound)
+            geo.cache[key] = _point_set_family(
+                geo, (rho_max, rho_min), _distinct_points(geo), ctx, bounds
+            )
     out: tuple[QuadraticSets, QuadraticSets] = geo.cache[key]
     return out
+
+
+def _has_rank_one(sets: QuadraticSets) -> bool:
+    """Whether sets classified without a window may have rank one (or zero).
+
+    Those come out as strips, or empty with semi-axes 1; an empty set of rank two
+    has semi-axes 0 (:func:`~hexdesign.planar.quadratic_set_family`).
+    """
+    return bool(np.any((sets.kind == 2) | ((sets.kind == 0) & (sets.semi[:, 0] != 0.0))))
 
 
 def _distinct_points(geo: StackedGeometry) -> NDArray[np.intp]:
@@ -112,9 +150,13 @@ def _find_distinct_points(geo: StackedGeometry) -> NDArray[np.intp]:
 
 
 def _segment_sets(
-    geo: StackedGeometry, rho_min: NDArray[np.float64]
+    geo: StackedGeometry, rho_min: NDArray[np.float64], ctx: Context | None = None
 ) -> tuple[QuadraticSets, Strips]:
-    """The sets ``G`` (distance to the line below rho_min) and ``S`` (lambda* inside), per (leg, segment)."""
+    """The sets ``G`` (distance to the line below rho_min) and ``S`` (lambda* inside), per (leg, segment).
+
+    With ``ctx``, ``G`` is fitted to its window and eps for forbidden polygons
+    (:func:`~hexdesign.planar.quadratic_set_family`).
+    """
     M = geo.M[geo.segment_traj]  # (n_seg, n_legs, 3, 2)
     n_seg, n_legs = M.shape[:2]
     d = geo.ends - geo.starts
@@ -128,7 +170,11 @@ def _segment_sets(
     Pm = geo.starts - me[:, None] * e
     L = np.swapaxes(PM, 0, 1).reshape(-1, 3, 2)
     m = np.broadcast_to(Pm, (n_legs, n_seg, 3)).reshape(-1, 3)
-    G = quadratic_sets(L, m, np.repeat(rho_min**2, n_seg))
+    rho2 = np.repeat(rho_min**2, n_seg)
+    if ctx is None:
+        G = quadratic_sets(L, m, rho2)
+    else:
+        G = quadratic_sets(L, m, rho2, window=ctx.window, eps=ctx.eps, bound=ctx.forbidden_bound)
     # 0 < lambda* < 1  <=>  -|d| - M1.e < (M^T e) . x < -M1.e
     w = np.swapaxes(w, 0, 1).reshape(-1, 2)
     lo = np.tile(-length - me, n_legs)
@@ -145,11 +191,13 @@ def leg_sets(ctx: Context) -> tuple[NDArray[np.object_], NDArray[np.object_]]:
     geo = ctx.geometry
     rho_min, rho_max = _limits(ctx.problem)
     n_legs = len(rho_min)
-    maximal = _point_sets(geo, rho_max).polygons(ctx.window, ctx.eps, ctx.allowed_bound)
+    allowed, forbidden = ctx.allowed_bound, ctx.forbidden_bound
+    maximal = _point_sets(geo, rho_max, None, ctx, allowed).polygons(ctx.window, ctx.eps, allowed)
     maximal = maximal.reshape(n_legs, -1)
-    pieces = [_point_sets(geo, rho_min).polygons(ctx.window, ctx.eps, ctx.forbidden_bound)]
+    minsets = _point_sets(geo, rho_min, None, ctx, forbidden)
+    pieces = [minsets.polygons(ctx.window, ctx.eps, forbidden)]
     if len(geo.starts):
-        G, S = _segment_sets(geo, rho_min)
+        G, S = _segment_sets(geo, rho_min, ctx)
         g = G.polygons(ctx.window, ctx.eps, ctx.forbidden_bound)
         s = strip_polygons(S, ctx.window)
         live = ~(shapely.is_empty(g) | shapely.is_empty(s))
@@ -189,7 +237,7 @@ def compute(ctx: Context) -> KindRegion:
     n_legs = len(rho_min)
     rows = _distinct_points(geo)
     n_pts = len(rows)
-    maxsets = _end_sets(geo, ctx.problem)[0]
+    maxsets = _end_sets(geo, ctx.problem, ctx)[0]
     inter = intersect_groups(
         maxsets, np.repeat(np.arange(n_legs), n_pts), n_legs, ctx.window, ctx.eps, ctx.allowed_bound
     )
@@ -218,13 +266,13 @@ def _minimal_pieces(
     geo = ctx.geometry
     n_legs, n_pts, n_seg = len(rho_min), len(rows), len(geo.starts)
     bound = ctx.forbidden_bound
-    ends = _end_sets(geo, ctx.problem)[1]
+    ends = _end_sets(geo, ctx.problem, ctx)[1]
     end_leg = np.repeat(np.arange(n_legs), n_pts)
     keep = ends.meets_boxes(boxes[end_leg])
     polys = [ends.take(keep).polygons(ctx.window, ctx.eps, bound)]
     owner = [end_leg[keep]]
     if n_seg:
-        G, S = _segment_sets(geo, rho_min)
+        G, S = _segment_sets(geo, rho_min, ctx)
         seg_leg = np.repeat(np.arange(n_legs), n_seg)
         keep = G.meets_boxes(boxes[seg_leg]) & S.meets_boxes(boxes[seg_leg]) & G.meets_strips(S)
         idx = np.flatnonzero(keep)
