@@ -65,6 +65,54 @@ def test_alpha_equals_beta_at_zero_tilt_is_a_strip():
     assert b[2] - b[0] > 30 and b[3] - b[1] > 30
 
 
+def _bounds_hold(problem: Problem, n: int = 200, *, tolerance: float = 1e-5) -> None:
+    """Assert the inner regions hold only valid designs and the outer ones every valid one."""
+    inner = hexdesign.allowable_region(problem, tolerance=tolerance, bound="inner")
+    outer = hexdesign.allowable_region(problem, tolerance=tolerance, bound="outer")
+    R1, r1 = grid(inner.window.bounds, n)
+    verts = shapely.get_coordinates(shapely.GeometryCollection([inner.common, *inner.legs]))
+    R1, r1 = np.concatenate([R1, verts[:, 0]]), np.concatenate([r1, verts[:, 1]])
+    per_leg, common = length_valid(problem, R1, r1)
+    margin = length_margin(problem, R1, r1)
+    rounding = 1e-9 * inner.window.size
+    for k in range(len(problem.legs)):
+        got = shapely.intersects_xy(inner.legs[k], R1, r1)
+        assert np.all(margin[got & ~per_leg[:, k], k] <= rounding), f"inner, leg {k + 1}"
+        got = shapely.intersects_xy(outer.legs[k], R1, r1)
+        assert np.all(margin[~got & per_leg[:, k], k] <= rounding), f"outer, leg {k + 1}"
+    got = shapely.intersects_xy(inner.common, R1, r1)
+    assert np.all(margin[got & ~common].min(axis=1) <= rounding), "inner"
+    got = shapely.intersects_xy(outer.common, R1, r1)
+    assert np.all(margin[~got & common].min(axis=1) <= rounding), "outer"
+
+
+@pytest.mark.parametrize("tilt", [5.960464477539063e-08, 1e-5])
+def test_alpha_equals_beta_at_a_tiny_tilt_keeps_every_bound(tilt):
+    # L^T L singular to 1e-19 (or 3e-14) of its size: the length sets are strips,
+    # fitted to the window from each bound's side (the lam_small terms they leave
+    # out reach 1e-9 of rho^2 in the window).
+    problem = Problem(
+        _robot(alpha=(0, 120, 240), beta=(0, 120, 240), rho=(20.0, 30.0)),
+        (Trajectory(((1, 2, 22), (3, -1, 24)), (tilt, 0.0, tilt)),),
+        window=Window((0, 40), (0, 40)),
+    )
+    _agree(problem)
+    _bounds_hold(problem)
+
+
+@pytest.mark.parametrize("tilt", [5.960464477539063e-08, -1e-11])
+def test_a_tangent_minimal_sliver_at_a_tiny_tilt(tilt):
+    # The pose is rho_min away from the line of the near-strips: the minimal sets are
+    # slivers ending in the window, which an outer strip would run past. Drawn as long
+    # ellipses (or dropped, when thinner than rounding), not refused.
+    problem = Problem(
+        _robot(alpha=(0, 120, 240), beta=(0, 120, 240), rho=(30.0, 40.0)),
+        (Trajectory(((0.0, 0.0, 30.0), (0.0, 5.0, 30.0)), (tilt, tilt, tilt)),),
+    )
+    _agree(problem)
+    _bounds_hold(problem)
+
+
 def test_opposite_attachments_R_b_equals_minus_a():
     problem = Problem(
         _robot(alpha=(0, 120, 240), beta=(180, 300, 60), rho=(20.0, 40.0)),

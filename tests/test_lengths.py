@@ -7,7 +7,7 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hexdesign.constraints import Context
+from hexdesign.constraints import Context, lengths
 from hexdesign.constraints.lengths import _point_sets, _segment_sets, leg_sets
 from hexdesign.geometry import stacked_geometry
 from hexdesign.problem import Leg, Problem, Trajectory
@@ -101,6 +101,36 @@ def test_theorem_6_intersection_of_end_ellipses_is_inside_every_maximal_ellipse(
     xy = np.concatenate([np.asarray(p.exterior.coords) for p in shapely.get_parts(inter)])
     rho = _direct_lengths(problem, xy, np.linspace(0, 1, 101))
     assert rho.max() <= 40.0 * (1 + 1e-9)
+
+
+def test_regression_theorem_6_at_a_tilt_of_6e_8_degrees_inner_and_outer_strips():
+    # Found by hypothesis (the test above). alpha = beta = 0 and a tilt of 5.96e-8 degrees
+    # leave L^T L singular to 3e-19 of its size: the maximal sets are drawn as strips.
+    # The strips dropped the small eigenvalue's terms lam_s t_s^2 + 2 g_s t_s, 1e-9 of
+    # rho^2 in the window, and a vertex of the "inner" intersection had a leg
+    # 40.0000000418 long. Strips are now fitted to the window from their bound's side.
+    tilt = 5.960464477539063e-08
+    problem = _problem(0.0, 0.0, (0.0, 0.0, 10.0), (0.0, 13.0, 10.0), (tilt, 0.0, tilt))
+    geo = stacked_geometry(problem)
+    window = (-80.0, -80.0, 80.0, 80.0)
+    lam = np.array([0.0, 1.0])  # the longest leg is at an end (Theorem 6)
+    inner = Context(problem, geo, window, 1e-4, "inner")
+    maximal, _ = leg_sets(inner)
+    assert np.all(_point_sets(geo, np.array([40.0])).kind == 2)  # strips, not ellipses
+    inter = shapely.intersection_all(maximal[0])
+    assert inter.area > 1e4
+    assert _direct_lengths(problem, shapely.get_coordinates(inter), lam).max() <= 40.0
+    region = lengths.compute(inner).legs[0]  # the same through intersect_groups
+    rho = _direct_lengths(problem, shapely.get_coordinates(region), np.linspace(0, 1, 1001))
+    assert rho.max() <= 40.0 and rho.min() >= 30.0 * (1 - 1e-12)
+    # "outer": the maximal strips hold every design short enough at both ends.
+    maximal, _ = leg_sets(Context(problem, geo, window, 1e-4, "outer"))
+    outer = shapely.intersection_all(maximal[0])
+    x = np.random.default_rng(1).uniform(-80, 80, (20000, 2))
+    x = np.concatenate([x, shapely.get_coordinates(inter)])
+    ok = _direct_lengths(problem, x, lam).max(axis=1) <= 40.0
+    shapely.prepare(outer)
+    assert np.all(shapely.intersects_xy(outer, x[ok, 0], x[ok, 1]))
 
 
 @settings(max_examples=60, deadline=None)

@@ -8,6 +8,7 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from hexdesign.errors import ProblemTooLargeError
 from hexdesign.planar import Strips, ellipse_chord_count, quadratic_sets, strip_polygons
 
 
@@ -139,3 +140,132 @@ def test_strips_and_half_planes_are_exact():
     # w = 0 with 0 in [lo, hi]: everything; 0 not in [1, 2]: nothing
     assert polys[2].area == pytest.approx(9.0)
     assert polys[3].is_empty
+
+
+def _nearly_degenerate(theta, sign, a_angle, n_angle):
+    """L = [-a, +-(cos theta a + sin theta n)], (3, 2): a leg whose R b is within theta of +-a."""
+    a = np.array([np.cos(a_angle), np.sin(a_angle), 0.0])
+    z = np.array([0.0, 0.0, 1.0])
+    n = z * np.cos(n_angle) + np.cross(z, a) * np.sin(n_angle)
+    return np.stack([-a, sign * (np.cos(theta) * a + np.sin(theta) * n)], axis=1)
+
+
+def _local(L, m, rho2):
+    """The set |L x + m|^2 <= rho2 with L^T L = [[1, c], [c, 1]] in its eigenbasis.
+
+    Returns the unit big and small axes and ``w2(t_s)``: the set is
+    ``(t_b - t0)^2 <= w2(t_s)`` with ``t_b = big . x``, ``t_s = small . x``, and ``t0``.
+    """
+    c = L[:, 0] @ L[:, 1]
+    big = np.array([1.0, np.sign(c)]) / np.sqrt(2.0)  # eigenvalue 1 + |c|
+    small = np.array([1.0, -np.sign(c)]) / np.sqrt(2.0)
+    lam_b = 1.0 + abs(c)
+    lam_s = np.sum(np.cross(L[:, 0], L[:, 1]) ** 2) / lam_b  # 1 - |c|, without cancellation
+    g = L.T @ m
+    gb, gs = big @ g, small @ g
+
+    def w2(ts):
+        return (gb**2 - lam_b * (m @ m - rho2 + lam_s * ts**2 + 2 * gs * ts)) / lam_b**2
+
+    return big, small, w2, -gb / lam_b
+
+
+def _line_distance(L, m, rho2, x):
+    """``|L x + m|^2 - rho2`` at x (p, 2), and the distance from x to the set's boundary
+    along the big axis: an upper bound of its distance to the boundary (infinite where
+    that line misses the set)."""
+    big, small, w2, t0 = _local(L, m, rho2)
+    value = np.sum((x @ L.T + m) ** 2, axis=1) - rho2
+    w = w2(x @ small)
+    with np.errstate(invalid="ignore"):
+        dist = np.where(w >= 0.0, np.abs(np.abs(x @ big - t0) - np.sqrt(w)), np.inf)
+    return value, dist
+
+
+def _near_boundary(L, m, rho2, window, eps, rng, n=3000):
+    """Random points of the window, half of them within 3 eps of the set's boundary."""
+    big, small, w2, t0 = _local(L, m, rho2)
+    x = rng.uniform(window[:2], window[2:], size=(n, 2))
+    corners = np.array([window[:2], [window[2], window[1]], window[2:], [window[0], window[3]]])
+    ts = rng.uniform((corners @ small).min(), (corners @ small).max(), size=n)
+    with np.errstate(invalid="ignore"):
+        side = rng.choice([-1.0, 1.0], n) * np.sqrt(np.maximum(w2(ts), 0.0))
+    tb = t0 + side + rng.uniform(-3 * eps, 3 * eps, n)
+    y = ts[:, None] * small + tb[:, None] * big
+    y = y[np.all((y >= window[:2]) & (y <= window[2:]), axis=1)]
+    return np.concatenate([x, y])
+
+
+def _check_bounds(L, m, rho2, window, eps, bound, seed):
+    """The polygon of the set for ``bound``: one-sided, and its errors within eps."""
+    sets = quadratic_sets(L[None], m[None], np.array([rho2]), window=window, eps=eps, bound=bound)
+    poly = sets.polygons(window, eps, bound)[0]
+    assert poly.is_empty or poly.is_valid
+    far = np.hypot(max(map(abs, window[::2])), max(map(abs, window[1::2])))
+    slack = 1e-12 * (np.linalg.norm(m) + 2 * far + np.sqrt(rho2)) ** 2  # rounding of the value
+    x = _near_boundary(L, m, rho2, window, eps, np.random.default_rng(seed))
+    inside = shapely.contains_xy(poly, x[:, 0], x[:, 1])
+    value, dist = _line_distance(L, m, rho2, x)
+    if bound == "outer":
+        assert not np.any(~inside & (value < -slack)), "outer: a point of the set is outside"
+    else:  # vertices and points of the polygon are in the set
+        assert np.all(_line_distance(L, m, rho2, shapely.get_coordinates(poly))[0] <= slack)
+        assert not np.any(inside & (value > slack)), f"{bound}: a point outside the set is in"
+    wrong = (inside & (value > slack)) | (~inside & (value < -slack))
+    assert np.all(dist[wrong] <= eps * (1 + 1e-6)), bound
+    return sets, poly
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    log_theta=st.floats(-17, -6.5),
+    sign=st.sampled_from([1.0, -1.0]),
+    a_angle=st.floats(0, 2 * np.pi),
+    n_angle=st.floats(0, 2 * np.pi),
+    m=st.tuples(*(st.floats(-30, 30),) * 3),
+    rho=st.floats(1, 60),
+    centre=st.tuples(st.floats(-60, 60), st.floats(-60, 60)),
+    size=st.floats(1, 200),
+    rel_eps=st.sampled_from([1e-4, 1e-5, 1e-7]),
+    seed=st.integers(0, 2**32 - 1),
+)
+def test_strips_of_nearly_degenerate_sets_keep_the_bounds(
+    log_theta, sign, a_angle, n_angle, m, rho, centre, size, rel_eps, seed
+):
+    # A set too long for an ellipse polygon is drawn as a strip: from inside with bound
+    # "inner" (and "plain"), from outside with "outer", every design it gets wrong
+    # within eps of the set's boundary (regression: the strip dropped the small
+    # eigenvalue's terms, and an "inner" polygon poked out of the set).
+    L = _nearly_degenerate(10.0**log_theta, sign, a_angle, n_angle)
+    m = np.asarray(m)
+    half = size / 2
+    window = (centre[0] - half, centre[1] - half, centre[0] + half, centre[1] + half)
+    for bound in ("plain", "inner", "outer"):
+        try:
+            _check_bounds(L, m, rho**2, window, rel_eps * size, bound, seed)
+        except ProblemTooLargeError:
+            # Refused, not wrong: only a sliver ending in the window (its exact
+            # ellipse, 1e10 times longer than the window, is the polygon needed).
+            _, small, w2, _ = _local(L, m, rho**2)
+            ts = np.linspace(-1, 1, 1001) * np.hypot(half, half) + small @ centre
+            assert np.any(w2(ts) < 0.0) and np.any(w2(ts) >= 0.0)
+
+
+@pytest.mark.parametrize("bound", ["plain", "inner", "outer"])
+@pytest.mark.parametrize("theta", [1e-7, 1e-9])
+def test_a_nearly_degenerate_sliver_with_its_tip_in_the_window(theta, bound):
+    # |(r1 - R1) a + (10 + theta r1) z|^2 <= (10 + 10 theta)^2: a sliver along R1 = r1,
+    # |R1 - r1| <= sqrt(200 theta) at r1 = 0, ending at the tip r1 = 10 inside the window.
+    L = _nearly_degenerate(theta, 1.0, 0.0, 0.0)
+    m = np.array([0.0, 0.0, 10.0])
+    window, eps = (0.0, 0.0, 20.0, 20.0), 1e-3
+    sets, poly = _check_bounds(L, m, (10.0 + 10 * theta) ** 2, window, eps, bound, 7)
+    if theta == 1e-9 and bound != "outer":
+        # Thinner than eps: the strip from inside is empty, and every design of the
+        # sliver is within eps of its boundary.
+        assert sets.kind.tolist() == [0]
+    else:
+        # Wider than eps, or an outer strip that would run on past the tip: the set is
+        # drawn as its long ellipse, whose polygon ends at the tip.
+        assert sets.kind.tolist() == [3] and sets.semi.max() > 1e7
+        assert 0.0 < poly.area and poly.bounds[3] < 10.0 + eps
