@@ -798,7 +798,15 @@ def _cutting(
     start = np.cumsum(n_verts) - n_verts
     width = int(n_verts.max())
     pos = np.minimum(np.arange(width)[None, :], n_verts[:, None] - 1) + start[:, None]
-    depth = _max_radius2(cand.take(check), verts[pos[row[check]]])
+    # In chunks of about 2^20 points: the gathered vertices would otherwise take
+    # (candidates x vertices) memory at once.
+    per = max((1 << 20) // width, 1)
+    depth = np.concatenate(
+        [
+            _max_radius2(cand.take(part), verts[pos[row[part]]])
+            for part in np.array_split(check, range(per, len(check), per))
+        ]
+    )
     cuts = depth > slack[check]
     cut, depth, crow = rest[check[cuts]], depth[cuts], row[check[cuts]]
     # The most violated first in each group: they usually make the rest redundant.
