@@ -150,7 +150,7 @@ def test_minimal_union_is_exact(alpha, beta, p1, p2, orientation, seed):
     x = rng.uniform(-60, 60, size=(400, 2))
     ends = _point_sets(geo, np.array([30.0])).contains(x).any(axis=0)
     if len(geo.starts):
-        G, S = _segment_sets(geo, np.array([30.0]))
+        G, S, _ = _segment_sets(geo, np.array([30.0]))
         t = x @ S.u[0]
         middle = G.contains(x)[0] & (t > S.lo[0]) & (t < S.hi[0])
     else:

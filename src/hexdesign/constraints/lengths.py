@@ -150,12 +150,18 @@ def _find_distinct_points(geo: StackedGeometry) -> NDArray[np.intp]:
 
 
 def _segment_sets(
-    geo: StackedGeometry, rho_min: NDArray[np.float64], ctx: Context | None = None
-) -> tuple[QuadraticSets, Strips]:
+    geo: StackedGeometry,
+    rho_min: NDArray[np.float64],
+    ctx: Context | None = None,
+    boxes: NDArray[np.float64] | None = None,
+) -> tuple[QuadraticSets, Strips, NDArray[np.intp]]:
     """The sets ``G`` (distance to the line below rho_min) and ``S`` (lambda* inside), per (leg, segment).
 
     With ``ctx``, ``G`` is fitted to its window and eps for forbidden polygons
-    (:func:`~hexdesign.planar.quadratic_set_family`).
+    (:func:`~hexdesign.planar.quadratic_set_family`). With ``boxes`` (one per leg),
+    only the rows whose strip ``S`` meets its leg's box are kept (``G n S`` cannot
+    meet the box otherwise). Returns ``G``, ``S`` and the rows kept, in (leg,
+    segment) order.
     """
     M = geo.M[geo.segment_traj]  # (n_seg, n_legs, 3, 2)
     n_seg, n_legs = M.shape[:2]
@@ -168,18 +174,22 @@ def _segment_sets(
     PM = M - e[:, None, :, None] * w[:, :, None, :]  # (n_seg, n_legs, 3, 2)
     me = np.sum(geo.starts * e, axis=1)
     Pm = geo.starts - me[:, None] * e
-    L = np.swapaxes(PM, 0, 1).reshape(-1, 3, 2)
-    m = np.broadcast_to(Pm, (n_legs, n_seg, 3)).reshape(-1, 3)
-    rho2 = np.repeat(rho_min**2, n_seg)
+    # 0 < lambda* < 1  <=>  -|d| - M1.e < (M^T e) . x < -M1.e
+    S = Strips.from_linear(
+        np.swapaxes(w, 0, 1).reshape(-1, 2), np.tile(-length - me, n_legs), np.tile(-me, n_legs)
+    )
+    rows = np.arange(n_legs * n_seg)
+    if boxes is not None:
+        rows = np.flatnonzero(S.meets_boxes(boxes[np.repeat(np.arange(n_legs), n_seg)]))
+        S = Strips(S.u[rows], S.lo[rows], S.hi[rows])
+    L = np.swapaxes(PM, 0, 1).reshape(-1, 3, 2)[rows]
+    m = np.broadcast_to(Pm, (n_legs, n_seg, 3)).reshape(-1, 3)[rows]
+    rho2 = np.repeat(rho_min**2, n_seg)[rows]
     if ctx is None:
         G = quadratic_sets(L, m, rho2)
     else:
         G = quadratic_sets(L, m, rho2, window=ctx.window, eps=ctx.eps, bound=ctx.forbidden_bound)
-    # 0 < lambda* < 1  <=>  -|d| - M1.e < (M^T e) . x < -M1.e
-    w = np.swapaxes(w, 0, 1).reshape(-1, 2)
-    lo = np.tile(-length - me, n_legs)
-    hi = np.tile(-me, n_legs)
-    return G, Strips.from_linear(w, lo, hi)
+    return G, S, rows
 
 
 def leg_sets(ctx: Context) -> tuple[NDArray[np.object_], NDArray[np.object_]]:
@@ -197,7 +207,7 @@ def leg_sets(ctx: Context) -> tuple[NDArray[np.object_], NDArray[np.object_]]:
     minsets = _point_sets(geo, rho_min, None, ctx, forbidden)
     pieces = [minsets.polygons(ctx.window, ctx.eps, forbidden)]
     if len(geo.starts):
-        G, S = _segment_sets(geo, rho_min, ctx)
+        G, S, _ = _segment_sets(geo, rho_min, ctx)
         g = G.polygons(ctx.window, ctx.eps, ctx.forbidden_bound)
         s = strip_polygons(S, ctx.window)
         live = ~(shapely.is_empty(g) | shapely.is_empty(s))
@@ -272,9 +282,9 @@ def _minimal_pieces(
     polys = [ends.take(keep).polygons(ctx.window, ctx.eps, bound)]
     owner = [end_leg[keep]]
     if n_seg:
-        G, S = _segment_sets(geo, rho_min, ctx)
-        seg_leg = np.repeat(np.arange(n_legs), n_seg)
-        keep = G.meets_boxes(boxes[seg_leg]) & S.meets_boxes(boxes[seg_leg]) & G.meets_strips(S)
+        G, S, rows_kept = _segment_sets(geo, rho_min, ctx, boxes)
+        seg_leg = rows_kept // n_seg
+        keep = G.meets_boxes(boxes[seg_leg]) & G.meets_strips(S)
         idx = np.flatnonzero(keep)
         g = G.take(idx).polygons(ctx.window, ctx.eps, bound)
         s = strip_polygons(Strips(S.u[idx], S.lo[idx], S.hi[idx]), ctx.window)
