@@ -828,12 +828,15 @@ _START_DIRS = np.stack(
 
 def _support(sets: QuadraticSets, dirs: FloatArray) -> FloatArray:
     """Support function ``max_{x in E} u . x`` of each ellipse in each direction, (n, d)."""
-    # (u . V e_j) s_j for the two axes j, as outer products (batched 2 x 2 products are slow).
-    V, s, c = sets.axes, sets.semi, sets.center
-    ux, uy = dirs[None, :, 0], dirs[None, :, 1]
-    p0 = (V[:, 0, 0, None] * ux + V[:, 1, 0, None] * uy) * s[:, 0, None]
-    p1 = (V[:, 0, 1, None] * ux + V[:, 1, 1, None] * uy) * s[:, 1, None]
-    return c[:, 0, None] * ux + c[:, 1, None] * uy + np.sqrt(p0 * p0 + p1 * p1)
+    # u . c + sqrt(u^T B u), B = V diag(s^2) V^T, as outer products of (n,) by (d,)
+    # (batched 2 x 2 products are slow).
+    V, s2, c = sets.axes, sets.semi**2, sets.center
+    b00 = V[:, 0, 0] ** 2 * s2[:, 0] + V[:, 0, 1] ** 2 * s2[:, 1]
+    b01 = V[:, 0, 0] * V[:, 1, 0] * s2[:, 0] + V[:, 0, 1] * V[:, 1, 1] * s2[:, 1]
+    b11 = V[:, 1, 0] ** 2 * s2[:, 0] + V[:, 1, 1] ** 2 * s2[:, 1]
+    ux, uy = dirs[:, 0], dirs[:, 1]
+    q = np.outer(b00, ux * ux) + np.outer(2.0 * b01, ux * uy) + np.outer(b11, uy * uy)
+    return np.outer(c[:, 0], ux) + np.outer(c[:, 1], uy) + np.sqrt(np.maximum(q, 0.0))
 
 
 _SUPPORT_DIRS = np.stack(
