@@ -11,7 +11,7 @@ import itertools
 import numpy as np
 import pytest
 import shapely
-from hypothesis import HealthCheck, given, seed, settings
+from hypothesis import HealthCheck, event, given, seed, settings
 from hypothesis import strategies as st
 
 import bruteforce_interference as bf
@@ -101,11 +101,143 @@ def test_merlet_figure7_forbids_exactly_the_quadrants_where_R1_r1_is_negative():
     assert with_four.area > 100.0 and crossed.buffer(1e-9).covers(with_four)
 
 
-def test_zero_thickness_polygons_are_the_same_for_every_bound():
+def test_zero_thickness_bounds_differ_by_the_snap_offsets_only():
+    # The exact polygons are snap-rounded; the inner and outer bounds move them outwards
+    # or inwards by offsets of grid cells (see _Snap), far below the error bound.
     problem = hexdesign.example_problem("merlet-interference")
+    ctx = _context(problem)
+    snap = interference_kind._snap(ctx)
     plain, inner, outer = (pair_regions(_context(problem, b)) for b in ("plain", "inner", "outer"))
+    reach = 2 * (snap.grow + interference_kind._SNAP_OFFSET * snap.grid * np.sqrt(2))
+    assert reach < 1e-5 * ctx.eps
+    assert sum(not a.is_empty for a in plain) >= 3
     for a, b, c in zip(plain, inner, outer, strict=True):
-        assert a.equals(b) and a.equals(c)
+        if a.is_empty:
+            assert b.is_empty and c.is_empty
+            continue
+        # Regions "inner": the forbidden set from outside; "outer": from inside.
+        assert shapely.difference(a, b).area == 0.0
+        assert shapely.difference(c, a).area == 0.0
+        # (More than reach at sharp corners, where a corner of angle phi moves by up to
+        # offset / sin(phi / 2); still far below eps.)
+        assert shapely.hausdorff_distance(b, c) < 1e-5 * ctx.eps
+        assert b.area - c.area < reach * a.length
+
+
+def test_snap_grid_is_a_power_of_two_far_below_the_error_bound():
+    for lo, hi, eps in [(0.0, 40.0, 4e-4), (-60.0, 60.0, 1.2e-3), (1000.0, 1001.0, 1e-5)]:
+        window = Window((lo, hi), (lo, hi))
+        problem = _problem([(0.0, 0.0), (120.0, 60.0)], [Trajectory(((0, 0, 20),))], window=window)
+        ctx = Context(problem, stacked_geometry(problem), window.bounds, eps, "plain")
+        snap = interference_kind._snap(ctx)
+        mantissa, _ = np.frexp(snap.grid)
+        assert mantissa == 0.5
+        scale = max(abs(lo), abs(hi), hi - lo)
+        assert 2.0**-47 * scale <= snap.grid <= max(1e-8 * eps, 2.0**-46 * scale)
+        assert snap.margin > 10 * interference_kind._SNAP_OFFSET * snap.grid
+
+
+def _two_strips() -> Problem:
+    # From the long run: links 1 and 2 cross on two segments, whose forbidden strips share
+    # an edge up to an ulp; GEOS's floating union of the two came back as the first alone.
+    return Problem(
+        (Leg(156.0, 0.0, 0.0, 17.0), Leg(0.0, 1.0, 0.0, 17.0)),
+        (
+            Trajectory(
+                ((0.0, 0.0, 15.0), (1.390625, 0.0, 16.0), (2.390625, 0.0, 16.0)),
+                (136.0, 80.00000000000001, -90.0),
+            ),
+        ),
+        euler="XYX",
+        interference=Interference(0.0),
+        window=Window((0.0, 1401.6945357355), (0.0, 91.45864835195597)),
+    )
+
+
+@pytest.mark.parametrize("bound", ["plain", "inner", "outer"])
+def test_strips_sharing_an_edge_up_to_an_ulp_unite(bound):
+    problem = _two_strips()
+    x, y = 113.88768102850938, 8.574248282995873  # in the second strip
+    assert bf.crossing(problem, [x], [y])[0, 0]
+    ctx = _context(problem, bound, eps=1e-5)
+    (forbidden,) = pair_regions(ctx)
+    # One polygon without holes: no sliver left between the strips.
+    assert forbidden.geom_type == "Polygon" and not forbidden.interiors
+    assert forbidden.contains(shapely.Point(x, y))
+    allowed = interference_kind.compute(ctx).legs[0]
+    assert not allowed.contains(shapely.Point(x, y))
+    # The window minus one polygon that crosses it: two parts, no sliver.
+    assert len(shapely.get_parts(allowed)) == 2
+    assert allowed.area + forbidden.area == pytest.approx(ctx.window_polygon.area, rel=1e-12)
+
+
+@seed(2026_12)
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    # Whole degrees: attachments nearly, but not, equal (1e-7 degrees apart, say) make links
+    # pass within rounding of each other, where the brute force's tolerances decide.
+    angles=st.lists(
+        st.tuples(st.integers(0, 359).map(float), st.integers(0, 359).map(float)),
+        min_size=4,
+        max_size=6,
+    ),
+    points=st.lists(
+        st.tuples(st.floats(-15.0, 15.0), st.floats(-15.0, 15.0), st.floats(5.0, 40.0)),
+        min_size=2,
+        max_size=4,
+    ),
+    orientation=st.tuples(*(st.integers(-90, 90).map(float) for _ in range(3))),
+)
+def test_inner_and_outer_bounds_keep_their_side_of_the_boundary(angles, points, orientation):
+    # Points near the exact polygons' edges, on either side: the bound that promises a
+    # side must keep it (regions "inner": every forbidden design is in the forbidden set;
+    # "outer": no allowed design is), a quarter of a grid cell and two cells from the edge,
+    # where the snapped plain set may err; and 1e-6 of the window away, the plain set is the brute force's.
+    problem = _problem(angles, [Trajectory(tuple(points), orientation)], window=W_ALL)
+    ctx = _context(problem, eps=1e-5)
+    snap = interference_kind._snap(ctx)
+    exact = dataclasses.replace(snap, grow=0.0, shrink=0.0, margin=0.0)
+    geoms, pk, _ = interference_kind._crossing_pieces(ctx, pairs(problem), _segments(ctx), exact)
+    win = ctx.window_polygon
+    plain = pair_regions(ctx)
+    from_inside = pair_regions(_context(problem, "outer", eps=1e-5))
+    from_outside = pair_regions(_context(problem, "inner", eps=1e-5))
+    tested = [0, 0]
+    for k in range(len(plain)):
+        mine = geoms[pk == k]
+        if not len(mine):
+            continue
+        # The pieces' union, snapped on a far finer grid: the exact polygons, to 1e-14.
+        ref = shapely.intersection(shapely.union_all(mine, grid_size=snap.grid / 256), win)
+        boundary = ref.boundary
+        for ring in shapely.get_parts(shapely.line_merge(boundary)):
+            xy = np.asarray(ring.coords)
+            a, b = xy[:-1], xy[1:]
+            length = np.hypot(*(b - a).T)
+            long = length > 1e-3 * 80.0
+            mid = (a[long] + b[long]) / 2
+            tangent = (b[long] - a[long]) / length[long, None]
+            normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
+            for step, sign in itertools.product((snap.grid / 4, 2 * snap.grid, 8e-5), (1.0, -1.0)):
+                pts = mid + sign * step * normal
+                # Away from every other edge, inside the window, and off the axes (where
+                # every link meets, and the brute force's tolerances decide).
+                far = shapely.distance(boundary, shapely.points(pts)) > 0.9 * step
+                far &= np.all((np.abs(pts) < 40.0) & (np.abs(pts) > 1e-4), axis=1)
+                pts = pts[far]
+                if not len(pts):
+                    continue
+                if step < 1e-6:
+                    inside = shapely.contains_xy(ref, *pts.T)
+                    assert np.all(shapely.contains_xy(from_outside[k], *pts[inside].T))
+                    assert not np.any(shapely.contains_xy(from_inside[k], *pts[~inside].T))
+                    tested[0] += len(pts)
+                else:
+                    truth = bf.crossing(problem, pts[:, 0], pts[:, 1])[:, k]
+                    assert np.array_equal(truth, shapely.contains_xy(plain[k], *pts.T))
+                    tested[1] += len(pts)
+    event(f"points near the edges: {min(tested[0], 100) // 20 * 20}+")
+    event(f"points checked by the brute force: {min(tested[1], 100) // 20 * 20}+")
 
 
 def test_geojson_feature_shows_the_forbidden_set():

@@ -503,11 +503,6 @@ def test_geos_overlay_of_edges_equal_to_an_ulp():
     assert shapely.intersection(a, b).area < 1e-9  # floating overlay: 178.5, all of b
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="interference.compute unions a pair's forbidden MultiPolygon with GEOS, which "
-    "drops a piece whose edge coincides with another's up to an ulp; reported",
-)
 def test_interference_forbidden_piece_lost_in_the_union():
     # Found by the long run (links of no thickness): links 1 and 2 cross on the second
     # segment (check_design and the brute force agree: clearance -0.031 at lambda 0.32),

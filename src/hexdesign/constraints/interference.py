@@ -31,7 +31,12 @@ each pattern is a convex polyhedron of ``(R1, r1, lambda)``; its shadow on the d
 plane, found by eliminating ``lambda`` exactly (Fourier-Motzkin: every pair of a lower
 and an upper bound on ``lambda`` gives one half-plane), is a convex polygon. The
 forbidden set of a pair is the union of these polygons over segments, quadrants and
-sign patterns: straight edges only, exact up to rounding.
+sign patterns: straight edges only, exact up to rounding. With the coplanarity equation,
+the elimination is a substitution of ``lambda_c`` (:func:`_coplanar_shadows`), and a
+pattern negative at every corner of the quadrant is dropped before any clipping. The
+union is snap-rounded on a grid far below the error bound, the bounds keeping their
+side (:class:`_Snap`): GEOS's floating overlay lost pieces whose edges coincide up to
+an ulp.
 
 *The direction e.* The paper projects on the base plane (``e = z``), which fails
 when the common plane is vertical, for example two legs in one vertical plane.
@@ -277,6 +282,116 @@ def _det(u: FloatArray, v: FloatArray, w: FloatArray) -> FloatArray:
     return _dot(u, _cross(v, w))
 
 
+# --------------------------------------------------------------------------- snap rounding
+
+# The grid: at most this fraction of the coordinates' scale, and of eps; at least the
+# floor (about 128 ulps of the scale), and a power of two (its nodes are exact doubles).
+_SNAP_RELATIVE = 1e-11
+_SNAP_OF_EPS = 1e-8
+_SNAP_FLOOR = 2.0**-46
+# Offsets, in grid cells: above the displacement of the longest chain of snapped overlays.
+_SNAP_OFFSET = 64
+# Growth of every piece, in grid cells, so that neighbouring pieces overlap (see _Snap).
+_SNAP_CLOSE = 4
+# How far the pieces reach beyond the window's edges, in grid cells.
+_SNAP_MARGIN = 4096
+
+
+@dataclass(frozen=True)
+class _Snap:
+    """How the forbidden sets of links of no thickness survive GEOS's overlay.
+
+    GEOS's floating overlay mishandles edges that coincide to within an ulp: the union of
+    two strips sharing an edge up to an ulp, or the union of the MultiPolygon of the two,
+    came back as one strip (``test_interference_forbidden_piece_lost_in_the_union``), and
+    unions of a pair's pieces lost area or raised. So the pieces of a pair are united with
+    *snap rounding* on a grid of side ``grid`` (``union_all(..., grid_size=grid)``: every
+    vertex and every intersection is rounded to a node of the grid, and the result is
+    valid, robustly), and so are the pair sets of a leg; the
+    window minus that union is then an ordinary overlay of clean sets that cross the
+    window's edges (below).
+
+    *What it costs.* One snapped overlay moves a boundary by at most half a cell's
+    diagonal, ``s = grid sqrt(2) / 2`` (edges bend only through the cells they cross), and a
+    union of ``n`` operands is a chain of ``ceil(log2 n)`` of them: with at most 16 pieces a
+    segment and ``MAX_SETS`` segments, fewer than 30 for the pieces and the pairs of a leg
+    together, so less than ``offset = 64 grid`` (90 ``s``). ``grid`` is at most ``1e-8 eps``
+    (``eps`` the regions' error bound; unless that is below the floor of ``2^-46`` of the
+    coordinates' scale, for tolerances below about 1e-6), so the sets move by about
+    ``90 grid``, less than ``1e-6 eps`` at the default tolerance (more at sharp corners,
+    as any offset): far within the error bound, which the exact polygons leave unused.
+
+    *Neighbouring pieces.* Two pieces that share an edge in exact arithmetic can leave a
+    gap of rounding between them, and snap rounding can keep it as a sliver of a cell's
+    width (one edge bent through a cell that the other misses). So every piece is grown,
+    before the union, by the square ``[-grow, grow]^2`` (:func:`_convex_polygons`), ``grow``
+    at least :data:`_SNAP_CLOSE` cells: neighbours overlap, and no sliver is left.
+
+    *The bounds keep their direction.* ``forbidden_bound == "outer"`` (regions ``inner``):
+    ``grow = offset``, so the snapped union still holds every forbidden design (a point of
+    a piece is ``offset > 90 s`` inside the grown piece). ``"inner"`` (regions ``outer``):
+    the union is eroded by ``shrink = offset + grow sqrt(2)`` (``grow`` is then
+    :data:`_SNAP_CLOSE` cells, and the grown square reaches ``grow sqrt(2)``; a mitred
+    negative buffer lies inside the erosion by a disk), so it holds only forbidden
+    designs. ``"plain"``: grown by :data:`_SNAP_CLOSE` cells only.
+    All of this up to the rounding of the pieces' own coefficients and to features
+    thinner than a few cells (the gap of an ulp between two strips is closed: rounding).
+
+    *The window's edges.* The pieces overreach them by ``margin`` (the formulas of a
+    quadrant hold beyond the window), so that the window cuts the unions far from any of
+    their edges: no sliver along the window's boundary, and no edges within an ulp of
+    the window's. The axes need no such care: 0 is a node, a vertex with ``x >= 0`` rounds
+    to ``x >= 0``, and an edge bends only through the centres of the cells it crosses.
+    """
+
+    grid: float
+    grow: float
+    shrink: float
+    margin: float
+    window: tuple[float, float, float, float]
+    min_area: float
+
+    def extend(self, rect: FloatArray | tuple[float, float, float, float]) -> FloatArray:
+        """``rect`` with each edge on the window's boundary pushed out by ``margin``."""
+        x0, y0, x1, y1 = (float(v) for v in rect)
+        xmin, ymin, xmax, ymax = self.window
+        m = self.margin
+        return np.array(
+            [
+                x0 - m if x0 <= xmin else x0,
+                y0 - m if y0 <= ymin else y0,
+                x1 + m if x1 >= xmax else x1,
+                y1 + m if y1 >= ymax else y1,
+            ]
+        )
+
+    def finish(self, geom: shapely.Geometry, window: shapely.Geometry | None) -> shapely.Geometry:
+        """A snapped union, eroded by ``shrink`` (if any), clipped to ``window`` (if given)."""
+        if geom.is_empty:
+            return EMPTY
+        if self.shrink > 0.0:
+            geom = polygonal(shapely.buffer(geom, -self.shrink, join_style="mitre"))
+        return geom if window is None else polygonal(shapely.intersection(geom, window))
+
+
+def _snap(ctx: Context) -> _Snap:
+    xmin, ymin, xmax, ymax = ctx.window
+    scale = max(xmax - xmin, ymax - ymin, abs(xmin), abs(ymin), abs(xmax), abs(ymax))
+    target = max(min(_SNAP_RELATIVE * scale, _SNAP_OF_EPS * ctx.eps), _SNAP_FLOOR * scale)
+    grid = math.ldexp(1.0, math.frexp(target)[1] - 1)  # the largest power of two <= target
+    offset = _SNAP_OFFSET * grid
+    close = _SNAP_CLOSE * grid
+    side = ctx.forbidden_bound
+    return _Snap(
+        grid,
+        offset if side == "outer" else close,
+        offset + close * math.sqrt(2.0) if side == "inner" else 0.0,
+        _SNAP_MARGIN * grid,
+        ctx.window,
+        1e-14 * (xmax - xmin) * (ymax - ymin),
+    )
+
+
 # --------------------------------------------------------------------------- convex clipping
 
 
@@ -464,11 +579,9 @@ def _range_on_rect(
     return lo, hi, tol
 
 
-def _clip_rect(
-    planes: FloatArray, rect: FloatArray, min_area: float
-) -> tuple[ObjectArray, IntArray]:
-    """The rectangle clipped by each row's half-planes (m, k, 3): the non-empty polygons
-    and their rows."""
+def _clip_rect(planes: FloatArray, rect: FloatArray, snap: _Snap) -> tuple[ObjectArray, IntArray]:
+    """The rectangle clipped by each row's half-planes (m, k, 3): the polygons with area
+    (:func:`_convex_polygons`, grown by ``snap.grow``) and their rows."""
     if not len(planes):
         return np.zeros(0, dtype=object), np.zeros(0, np.intp)
     # Trivial rows last, and cut off, to keep the clipping short.
@@ -479,13 +592,47 @@ def _clip_rect(
     planes = planes[:, : max(kmax, 1)]
     start = np.broadcast_to(_rect_coords(rect[None])[0], (len(planes), 4, 2))
     coords, count = _clip(start, np.full(len(planes), 4), planes)
-    polys = _polygons_from(coords, count, min_area=min_area)
-    keep = np.flatnonzero(~shapely.is_empty(polys))
-    return polys[keep], keep
+    return _convex_polygons(coords, count, min_area=snap.min_area, grow=snap.grow)
+
+
+_SQUARE = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
+
+
+def _convex_polygons(
+    coords: FloatArray, count: IntArray, *, min_area: float, grow: float
+) -> tuple[ObjectArray, IntArray]:
+    """Convex polygons from padded vertex arrays (n, m, 2), ``count`` (n,): those of area
+    above ``min_area``, as the convex hulls of their vertices, and their rows.
+
+    The clipped polygons are convex in exact arithmetic; rounding can leave two vertices
+    an ulp apart in the wrong order (a spike, an invalid polygon that made GEOS's union
+    raise). The hull is valid and within rounding of the exact polygon. With ``grow > 0``
+    it is the hull of every vertex plus the corners of the square ``[-grow, grow]^2``: the
+    Minkowski sum of the polygon and that square, which holds every point within ``grow``
+    of it and no point farther than ``grow sqrt(2)``.
+    """
+    m = coords.shape[1]
+    slots = np.arange(m)[None, :]
+    mask = slots < count[:, None]
+    nxt = np.where(slots + 1 < count[:, None], slots + 1, 0)
+    xs, ys = coords[..., 0], coords[..., 1]
+    cross = xs * np.take_along_axis(ys, nxt, 1) - np.take_along_axis(xs, nxt, 1) * ys
+    area = 0.5 * np.abs(np.sum(np.where(mask, cross, 0.0), axis=1))
+    ok = np.flatnonzero((count >= 3) & (area > min_area))
+    if not len(ok):
+        return np.zeros(0, dtype=object), np.zeros(0, np.intp)
+    pts, c = coords[ok], count[ok]
+    if grow > 0.0:
+        pts = (pts[:, :, None, :] + grow * _SQUARE).reshape(len(ok), 4 * m, 2)
+        c = 4 * c
+    flat = pts[np.arange(pts.shape[1])[None, :] < c[:, None]]
+    hull = shapely.convex_hull(shapely.multipoints(flat, indices=np.repeat(np.arange(len(ok)), c)))
+    good = shapely.get_type_id(hull) == shapely.GeometryType.POLYGON
+    return np.asarray(hull[good], dtype=object), ok[good]
 
 
 def _coplanar_shadows(
-    lin: FloatArray, bvec: FloatArray, sgn: FloatArray, rect: FloatArray, X: float, min_area: float
+    lin: FloatArray, bvec: FloatArray, sgn: FloatArray, rect: FloatArray, X: float, snap: _Snap
 ) -> tuple[ObjectArray, IntArray]:
     """Case ``b1 != 0``: the forbidden polygons in one quadrant, and the row of each.
 
@@ -496,6 +643,7 @@ def _coplanar_shadows(
     other pair of a lower and an upper bound is implied by these), times ``|b1| > 0``:
     ``|b1| (w . x + o) - c sign(b1) (b2 R1 + b3 r1 + b4) >= 0``, and ``0 <= lambda_c <= 1``.
     So a pattern is the rectangle cut by six half-planes, four of them ``+-S_k``.
+    ``rect`` is the quadrant extended beyond the window (:class:`_Snap`).
     """
     b1 = bvec[:, 0]
     sb = np.sign(b1)
@@ -523,12 +671,12 @@ def _coplanar_shadows(
     signed = sgn[pn, :, None] * planes[rn, :4]
     signed = np.where(redundant[..., None], _TRIVIAL, signed)
     strip = np.where(all_pos[rn, 4:, None], _TRIVIAL, planes[rn, 4:])
-    polys, keep = _clip_rect(np.concatenate([signed, strip], axis=1), rect, min_area)
+    polys, keep = _clip_rect(np.concatenate([signed, strip], axis=1), rect, snap)
     return polys, rn[keep]
 
 
 def _fixed_plane_shadows(
-    lin: FloatArray, sgn: FloatArray, rect: FloatArray, X: float, min_area: float
+    lin: FloatArray, sgn: FloatArray, rect: FloatArray, X: float, snap: _Snap
 ) -> tuple[ObjectArray, IntArray]:
     """Case all ``b = 0``, ``q`` not parallel to ``h`` (a fixed plane): as
     :func:`_coplanar_shadows`, with lambda eliminated from the four sign conditions and
@@ -545,14 +693,19 @@ def _fixed_plane_shadows(
     extra = np.broadcast_to(np.array([[1.0, 0, 0, 0], [-1.0, 0, 0, 1.0]]), (len(rn), 2, 4))
     allc = np.concatenate([cons[rn, pn], extra], axis=1)
     planes = _normalise_planes(_eliminate(allc), X)
-    polys, keep = _clip_rect(planes, rect, min_area)
+    polys, keep = _clip_rect(planes, rect, snap)
     return polys, rn[keep]
 
 
 def _crossing_pieces(
-    ctx: Context, plist: tuple[Pair, ...], seg: _Segments
+    ctx: Context, plist: tuple[Pair, ...], seg: _Segments, snap: _Snap | None = None
 ) -> tuple[ObjectArray, IntArray, IntArray]:
-    """Forbidden polygons of links of no thickness: geometries, their pair and segment."""
+    """Forbidden polygons of links of no thickness: geometries, their pair and segment.
+
+    The polygons are convex, valid, moved as ``snap`` says (default ``_snap(ctx)``), and
+    extended beyond the window's edges by ``snap.margin``.
+    """
+    snap = _snap(ctx) if snap is None else snap
     a = base_directions(ctx.problem)
     S = len(seg.start)
     live = [k for k, p in enumerate(plist) if not p.shared]
@@ -588,19 +741,20 @@ def _crossing_pieces(
     pair_of: list[IntArray] = []
     seg_of: list[IntArray] = []
 
-    # Trapezoids: whole quadrants where R1 r1 (h . q) < 0.
+    # Trapezoids: whole quadrants where R1 r1 (h . q) < 0. (Not moved: their edges are the
+    # axes, which snap rounding keeps where they are, and lines beyond the window.)
     kappa = _dot(h, q)
     for r, sigma in zip(rects, signs, strict=True):
         rows = np.flatnonzero(trapezoid & (sigma * kappa < 0.0))
         if len(rows):
-            geoms.append(np.full(len(rows), shapely.box(*r), dtype=object))
+            box = shapely.box(*snap.extend(r))
+            geoms.append(np.full(len(rows), box, dtype=object))
             pair_of.append(pk[rows])
             seg_of.append(sk[rows])
 
     W = _orientation_coefficients(ai, aj, pi, pj, M1, g)  # (n, 4, 4, 3)
     bvec = np.stack([b1, b2, b3, b4], axis=1) / np.maximum(ref, 1e-300)[:, None]
     rows_all = np.flatnonzero(case_a | fixed)
-    min_area = 1e-14 * ctx.window_polygon.area
     if len(rows_all) and len(rects):
         for r, sigma in zip(rects, signs, strict=True):
             rows = rows_all
@@ -619,10 +773,11 @@ def _crossing_pieces(
                 if not len(sub):
                     continue
                 local = lin[case_a[rows] == coplanar]
+                big = snap.extend(r)
                 if coplanar:
-                    polys, owner = _coplanar_shadows(local, bvec[sub], sgn, r, X, min_area)
+                    polys, owner = _coplanar_shadows(local, bvec[sub], sgn, big, X, snap)
                 else:
-                    polys, owner = _fixed_plane_shadows(local, sgn, r, X, min_area)
+                    polys, owner = _fixed_plane_shadows(local, sgn, big, X, snap)
                 geoms.append(polys)
                 pair_of.append(pk[sub][owner])
                 seg_of.append(sk[sub][owner])
@@ -1521,6 +1676,18 @@ def pair_regions(ctx: Context, *, trajectory: int | None = None) -> list[shapely
     ``trajectory`` restricts the trajectories to one (0-based). The sets are clipped to
     the window and follow ``ctx.forbidden_bound``.
     """
+    out, snap = _pair_sets(ctx, trajectory)
+    if snap is None:
+        return out
+    win = ctx.window_polygon
+    return [snap.finish(g, win) for g in out]
+
+
+def _pair_sets(
+    ctx: Context, trajectory: int | None = None
+) -> tuple[list[shapely.Geometry], _Snap | None]:
+    """As :func:`pair_regions`; links of no thickness: the snapped unions before
+    :meth:`_Snap.finish` (reaching beyond the window's edges), and the :class:`_Snap`."""
     problem = ctx.problem
     assert problem.interference is not None
     plist = pairs(problem)
@@ -1530,37 +1697,50 @@ def pair_regions(ctx: Context, *, trajectory: int | None = None) -> list[shapely
         if trajectory is None
         else np.flatnonzero(seg.trajectory == trajectory)
     )
-    win = ctx.window_polygon
     d = float(problem.interference.link_diameter)
+    snap: _Snap | None = None
     if d > 0.0:
         out, _ = _thick_regions(ctx, plist, seg, d, chosen)
+        whole = ctx.window_polygon
     else:
-        geoms, pk, sk = _crossing_pieces(ctx, plist, seg)
+        snap = _snap(ctx)
+        geoms, pk, sk = _crossing_pieces(ctx, plist, seg, snap)
         keep = np.isin(sk, chosen)
         geoms, pk = geoms[keep], pk[keep]
         out = []
         for k in range(len(plist)):
             mine = geoms[pk == k]
-            out.append(polygonal(shapely.union_all(mine)) if len(mine) else EMPTY)
+            out.append(
+                polygonal(shapely.union_all(mine, grid_size=snap.grid)) if len(mine) else EMPTY
+            )
+        whole = shapely.box(*snap.extend(ctx.window))
     for k, p in enumerate(plist):
         if p.shared == "both":
-            out[k] = win
-    return out
+            out[k] = whole
+    return out, snap
 
 
 def compute(ctx: Context) -> KindRegion:
     """The allowed set of every leg: the window minus the designs where its link meets another."""
     plist = pairs(ctx.problem)
-    per_pair = pair_regions(ctx)
+    raw, snap = _pair_sets(ctx)
     n_legs = len(ctx.problem.legs)
     win = ctx.window_polygon
     legs: list[shapely.Geometry] = []
     for leg in range(n_legs):
-        mine = [
-            g for p, g in zip(plist, per_pair, strict=True) if leg in (p.i, p.j) and not g.is_empty
-        ]
-        forbidden = shapely.union_all(np.asarray(mine, dtype=object)) if mine else EMPTY
-        legs.append(polygonal(shapely.difference(win, forbidden)) if mine else win)
+        mine = [g for p, g in zip(plist, raw, strict=True) if leg in (p.i, p.j) and not g.is_empty]
+        if not mine:
+            legs.append(win)
+            continue
+        arr = np.asarray(mine, dtype=object)
+        if snap is None:
+            forbidden = shapely.union_all(arr)
+        else:
+            # Links of no thickness: a snapped union too (see _Snap) of sets that reach
+            # beyond the window, which the difference then cuts far from their edges.
+            forbidden = snap.finish(shapely.union_all(arr, grid_size=snap.grid), None)
+        legs.append(polygonal(shapely.difference(win, forbidden)))
+    per_pair = raw if snap is None else [snap.finish(g, win) for g in raw]
     why = tuple(
         _why_empty(ctx, k, plist, per_pair) if legs[k].is_empty else "" for k in range(n_legs)
     )
