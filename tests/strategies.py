@@ -254,23 +254,115 @@ def _legs(
 SAME_ATTACHMENT = 0.1
 
 
+# Snapped attachments are multiples of 2^-32 degrees (see _snap_attachments).
+_GRID = 2.0**32
+
+
+def _gap(a: float, b: float) -> float:
+    """The angle between two directions given in degrees, in [0, 180]."""
+    return abs((a - b + 180.0) % 360.0 - 180.0)
+
+
 def _near(a: float, b: float) -> bool:
     """Whether two angles (degrees) differ, by less than :data:`SAME_ATTACHMENT`."""
-    return 0.0 < abs((a - b + 180.0) % 360.0 - 180.0) < SAME_ATTACHMENT
+    return 0.0 < _gap(a, b) < SAME_ATTACHMENT
+
+
+def _unsnapped(legs: tuple[Leg, ...]) -> list[str]:
+    """The attachments of ``legs`` that :func:`_snap_attachments` would still make equal."""
+    out = []
+    for i, leg in enumerate(legs):
+        for shift in (0.0, 180.0):
+            if _near(leg.beta, leg.alpha + shift):
+                out.append(f"leg {i + 1}: beta {leg.beta!r} ~ alpha {leg.alpha!r} + {shift:g}")
+        for j, other in enumerate(legs[:i]):
+            if _near(leg.alpha, other.alpha):
+                out.append(f"legs {j + 1}, {i + 1}: alpha {other.alpha!r} ~ {leg.alpha!r}")
+            if _near(leg.beta, other.beta):
+                out.append(f"legs {j + 1}, {i + 1}: beta {other.beta!r} ~ {leg.beta!r}")
+    return out
+
+
+def _clusters(values: list[float]) -> list[tuple[int, float]]:
+    """For the alphas then betas of ``n`` legs, each angle's cluster (its first member) and
+    its offset from it (a multiple of 180), as :func:`_snap_attachments` describes."""
+    n = len(values) // 2
+    parent = list(range(2 * n))
+    shift = [0.0] * (2 * n)  # value[k] = value[parent[k]] + shift[k] (mod 360)
+
+    def find(k: int) -> tuple[int, float]:
+        total = 0.0
+        while parent[k] != k:
+            total += shift[k]
+            k = parent[k]
+        return k, total
+
+    def join(k: int, m: int, offset: float) -> None:
+        # value[k] ~ value[m] + offset
+        (rk, sk), (rm, sm) = find(k), find(m)
+        if rk == rm:
+            assert _gap(sk, sm + offset) == 0.0, "a cluster wraps half a turn"
+            return
+        if rk < rm:
+            parent[rm], shift[rm] = rk, (sk - sm - offset) % 360.0
+        else:
+            parent[rk], shift[rk] = rm, (sm + offset - sk) % 360.0
+
+    def close(a: float, b: float) -> bool:
+        return _gap(a, b) < SAME_ATTACHMENT
+
+    for i in range(n):
+        for j in range(i):
+            if close(values[i], values[j]):
+                join(i, j, 0.0)
+            if close(values[n + i], values[n + j]):
+                join(n + i, n + j, 0.0)
+        for offset in (0.0, 180.0):
+            if close(values[n + i], values[i] + offset):
+                join(n + i, i, offset)
+    return [find(k) for k in range(2 * n)]
 
 
 def _snap_attachments(legs: tuple[Leg, ...]) -> tuple[Leg, ...]:
-    """Near-equal attachments made equal: between legs, and ``beta`` to ``alpha`` or ``alpha + 180``."""
-    out: list[Leg] = []
-    for leg in legs:
-        alpha, beta = leg.alpha, leg.beta
-        for other in out:
-            alpha = other.alpha if _near(alpha, other.alpha) else alpha
-            beta = other.beta if _near(beta, other.beta) else beta
-        for special in (alpha, alpha + 180.0):
-            beta = special if _near(beta, special) else beta
-        out.append(Leg(alpha, beta, leg.rho_min, leg.rho_max, leg.base_joint, leg.platform_joint))
-    return tuple(out)
+    """Near-equal attachments made equal: between legs, and ``beta`` to ``alpha`` or ``alpha + 180``.
+
+    The relations are those of :func:`_unsnapped`: ``alpha_i ~ alpha_j``, ``beta_i ~ beta_j``
+    and ``beta_i ~ alpha_i (+ 180)``. Snapping them one after the other can undo an earlier
+    one (a beta snapped to another leg's, then to its own alpha, a hair away), so the
+    attachments are clustered instead: each relation closer than :data:`SAME_ATTACHMENT`
+    (or equal up to a turn) joins two angles into one cluster, at a fixed offset of 0 or
+    180 degrees, and every angle of a cluster of several is set to its first member's
+    (alphas first, in leg order; on a grid of ``2^-32`` degrees) plus its offset, reduced
+    to [0, 360). That can bring two clusters within the threshold, so it is repeated
+    until nothing changes: each repetition that changes an angle merges clusters, so
+    there are at most ``2 n`` rounds.
+    Afterwards :func:`_unsnapped` finds nothing, and attachments equal up to a turn are
+    equal as floats.
+    """
+    n = len(legs)
+    values = [leg.alpha for leg in legs] + [leg.beta for leg in legs]  # alphas, then betas
+    for _ in range(2 * n + 1):
+        roots = _clusters(values)
+        size = [0] * (2 * n)
+        for r, _ in roots:
+            size[r] += 1
+        new = list(values)
+        for k, (r, s) in enumerate(roots):
+            if size[r] > 1:
+                # On a grid of 2^-32 degrees in [0, 360), adding 180 and reducing are exact:
+                # a beta set to alpha + 180 is alpha + 180.0 to the last bit, and equal
+                # directions are equal floats.
+                root = round((values[r] % 360.0) * _GRID) / _GRID % 360.0
+                new[k] = (root + s) % 360.0
+        if new == values:
+            break
+        values = new
+    out = tuple(
+        Leg(values[i], values[n + i], leg.rho_min, leg.rho_max, leg.base_joint, leg.platform_joint)
+        for i, leg in enumerate(legs)
+    )
+    assert not _unsnapped(out), _unsnapped(out)
+    return out
 
 
 def _snap_orientation(trajectory: Trajectory) -> Trajectory:

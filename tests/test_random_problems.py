@@ -611,6 +611,56 @@ def test_thick_links_agree_with_bruteforce(problem, tolerance):
     _run(problem, tolerance, bounds=False, n=60)
 
 
+def test_snapped_attachments_are_a_fixed_point():
+    # Snapping one relation after another could undo an earlier one: the second leg's
+    # beta, 1.19e-7 degrees from the first's, went to the first's and then back near its
+    # own alpha + 180, leaving two links skew within rounding (the engine said empty, the
+    # brute force and check_design crossing). Every relation must hold exactly afterwards.
+    legs = (Leg(10.0, 100.0, 0.0, 20.0), Leg(280.05, 100.0 + 1.19e-7, 0.0, 20.0))
+    snapped = strategies._snap_attachments(legs)
+    assert snapped[0].beta == snapped[1].beta == (snapped[1].alpha + 180.0) % 360.0
+    assert not strategies._unsnapped(snapped)
+    # Equal up to a turn: equal floats (cos 360 and cos 0 differ by an ulp).
+    snapped = strategies._snap_attachments((Leg(0.0, 360.0, 0.0, 20.0), Leg(360.0, 0.0, 0.0, 20.0)))
+    assert {leg.alpha for leg in snapped} == {leg.beta for leg in snapped} == {0.0}
+
+    near = strategies.st.floats(-0.15, 0.15)
+    angle = strategies.st.one_of(
+        strategies.st.floats(-5.0, 365.0), strategies.st.sampled_from([0.0, 90.0, 180.0, 360.0])
+    )
+
+    @seed(1995_13)
+    @_settings(500)
+    @given(
+        specs=strategies.st.lists(
+            strategies.st.tuples(angle, angle, strategies.st.integers(0, 4), near, near),
+            min_size=1,
+            max_size=8,
+        )
+    )
+    def draw(specs):
+        # Chains of attachments within the threshold: of another leg's, or of alpha (+ 180).
+        legs: list[Leg] = []
+        for i, (a, b, mode, da, db) in enumerate(specs):
+            if mode == 1:
+                b = a + db
+            elif mode == 2:
+                b = a + 180.0 + db
+            elif mode == 3 and legs:
+                a, b = legs[-1].alpha + da, legs[-1].beta + db
+            elif mode == 4 and legs:
+                b = legs[i // 2].beta + db
+            legs.append(Leg(a, b, 0.0, 20.0))
+        snapped = strategies._snap_attachments(tuple(legs))
+        assert not strategies._unsnapped(snapped)
+        for old, new in zip(legs, snapped, strict=True):
+            for x, y in ((old.alpha, new.alpha), (old.beta, new.beta)):
+                assert strategies._gap(x, y) < 8 * 2 * strategies.SAME_ATTACHMENT
+                assert x == y or 0.0 <= y < 360.0
+
+    draw()
+
+
 def test_the_strategy_draws_non_trivial_problems():
     # The comparisons above are worth something only if most grids cross boundaries.
     seen: Counter[str] = Counter()
