@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 import bruteforce_interference as bf
 import hexdesign
 from bruteforce import grid
+from hexdesign import overlay
 from hexdesign.check import check_design, check_designs
 from hexdesign.constraints import Context, kind_module
 from hexdesign.constraints import interference as interference_kind
@@ -29,6 +30,7 @@ from hexdesign.constraints.interference import (
     clearance_tolerance,
     pair_regions,
     pairs,
+    snap_displacement,
 )
 from hexdesign.geometry import stacked_geometry
 from hexdesign.output import to_geojson
@@ -135,6 +137,50 @@ def test_snap_grid_is_a_power_of_two_far_below_the_error_bound():
         scale = max(abs(lo), abs(hi), hi - lo)
         assert 2.0**-47 * scale <= snap.grid <= max(1e-8 * eps, 2.0**-46 * scale)
         assert snap.margin > 10 * interference_kind._SNAP_OFFSET * snap.grid
+
+
+def test_error_bound_includes_the_snap_displacement():
+    # Regions.error_bound holds the interference kind's own snap rounding (_Snap): far
+    # below eps at the default tolerance, but not at a tiny one, where the grid is
+    # floored at 2^-46 of the scale and the bounds move by hundreds of its cells.
+    problem = hexdesign.example_problem("merlet-interference")
+    for tolerance in (1e-5, 1e-10):
+        by_bound = {}
+        for bound in ("plain", "inner", "outer"):
+            regions = hexdesign.allowable_region(problem, tolerance=tolerance, bound=bound)
+            by_bound[bound] = regions
+        regions = by_bound["plain"]
+        eps = tolerance * regions.window.size
+        ctx = Context(problem, stacked_geometry(problem), regions.window.bounds, eps)
+        moved = snap_displacement(ctx)
+        grid = interference_kind._snap(ctx).grid
+        assert moved >= 64 * (1 + np.sqrt(2)) * grid  # at least the inner bound's offsets
+        chain = overlay.snap_depth(len(regions.kinds)) + overlay.snap_depth(len(problem.legs))
+        rest = eps + chain * overlay.snap_error(overlay.scale_of(regions.window.bounds))
+        assert regions.error_bound == pytest.approx(rest + moved, rel=1e-12)
+        # One error bound for the three bounds (as the other kinds).
+        assert {r.error_bound for r in by_bound.values()} == {regions.error_bound}
+        if tolerance == 1e-10:
+            assert moved > 0.01 * eps
+        else:
+            assert moved < 1e-5 * eps
+        # And it holds the bounds: each pair's set from outside and from inside lies
+        # within it of the plain one (which is itself displaced, by less).
+        plain, inner, outer = (
+            pair_regions(dataclasses.replace(ctx, bound=b)) for b in ("plain", "inner", "outer")
+        )
+        assert sum(not a.is_empty for a in plain) >= 3
+        for a, b, c in zip(plain, inner, outer, strict=True):
+            if not a.is_empty:
+                assert shapely.hausdorff_distance(a, b) <= moved
+                assert shapely.hausdorff_distance(a, c) <= moved
+    # Thick links: the robust unions' retry, a chain of snapped overlays; none without links.
+    thick = hexdesign.example_problem("thick-links")
+    window = thick.window.bounds if thick.window else (0.0, 0.0, 60.0, 60.0)
+    ctx = Context(thick, stacked_geometry(thick), window, 1e-5 * 60.0)
+    assert 0.0 < snap_displacement(ctx) < 1e-8 * overlay.scale_of(window)
+    demo = hexdesign.example_problem("demo")
+    assert snap_displacement(Context(demo, stacked_geometry(demo), window, 1e-3)) == 0.0
 
 
 def _two_strips() -> Problem:

@@ -57,7 +57,11 @@ class Regions:
         window.size`` plus what snap rounding may cost where GEOS's floating
         overlay fails (:mod:`hexdesign.overlay`): ``s * snap_error(scale)``, with
         ``s`` the longest chain of snapped overlays (``snap_depth`` of the kinds
-        plus that of the legs), about 7e-12 of the window each.
+        plus that of the legs), about 7e-12 of the window each; plus, when the
+        interference kind applies, its own snap rounding
+        (:func:`hexdesign.constraints.interference.snap_displacement`: about 418
+        cells of its grid, some 4e-6 ``eps`` at the default tolerance, ~6e-12 of
+        the window below tolerances of about 1e-6).
     bound
         ``"plain"`` (polygon vertices on the exact boundary), ``"inner"``
         (every point is a valid design) or ``"outer"`` (holds every valid design);
@@ -224,10 +228,21 @@ def allowable_region(
     # A snapped retry moves boundaries by at most snap_error(scale) per overlay in its
     # chain: the kinds of a leg, then the legs (a kind's common region is no longer).
     chain = overlay.snap_depth(len(kinds)) + overlay.snap_depth(n_legs)
-    error_bound = eps + chain * overlay.snap_error(scale)
+    error_bound = eps + chain * overlay.snap_error(scale) + _own_displacement(ctx, kinds)
     return Regions(
         problem, win, tolerance, error_bound, bound, kinds, legs, common, reason, leg_reasons
     )
+
+
+def _own_displacement(ctx: Context, kinds: dict[str, KindRegion]) -> float:
+    """The largest displacement of a kind's boundaries by its own safeguards against GEOS
+    (the snap rounding of the interference kind: ``interference.snap_displacement``)."""
+    out = 0.0
+    for name in kinds:
+        displacement = getattr(kind_module(name), "snap_displacement", None)
+        if displacement is not None:
+            out = max(out, float(displacement(ctx)))
+    return out
 
 
 def _leg_reason(i: int, geom: shapely.Geometry, kinds: dict[str, KindRegion]) -> str:

@@ -138,6 +138,7 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
+from .. import overlay
 from ..geometry import base_directions, platform_directions
 from ..planar import EMPTY, polygonal
 from ..problem import Problem
@@ -154,6 +155,7 @@ __all__ = [
     "compute",
     "pair_regions",
     "pairs",
+    "snap_displacement",
 ]
 
 KIND = "interference"
@@ -295,6 +297,12 @@ _SNAP_OFFSET = 64
 _SNAP_CLOSE = 4
 # How far the pieces reach beyond the window's edges, in grid cells.
 _SNAP_MARGIN = 4096
+# The mitre limit of the erosion in _Snap.finish (shapely's default): a mitred corner of
+# a buffer reaches at most this many times its distance from the vertex.
+_MITRE_LIMIT = 5.0
+# Thick links: a bound on the longest chain of overlays of hexdesign.overlay that may be
+# retried with snap rounding in a leg's allowed set (see snap_displacement).
+_THICK_CHAIN = 64
 
 
 @dataclass(frozen=True)
@@ -320,6 +328,7 @@ class _Snap:
     coordinates' scale, for tolerances below about 1e-6), so the sets move by about
     ``90 grid``, less than ``1e-6 eps`` at the default tolerance (more at sharp corners,
     as any offset): far within the error bound, which the exact polygons leave unused.
+    ``Regions.error_bound`` adds the largest displacement, :func:`snap_displacement`.
 
     *Neighbouring pieces.* Two pieces that share an edge in exact arithmetic can leave a
     gap of rounding between them, and snap rounding can keep it as a sliver of a cell's
@@ -370,15 +379,62 @@ class _Snap:
         if geom.is_empty:
             return EMPTY
         if self.shrink > 0.0:
-            geom = polygonal(shapely.buffer(geom, -self.shrink, join_style="mitre"))
+            geom = polygonal(
+                shapely.buffer(geom, -self.shrink, join_style="mitre", mitre_limit=_MITRE_LIMIT)
+            )
         return geom if window is None else polygonal(shapely.intersection(geom, window))
+
+
+def _snap_grid(ctx: Context) -> float:
+    """The grid of :class:`_Snap`: a power of two (see the constants above)."""
+    xmin, ymin, xmax, ymax = ctx.window
+    scale = max(xmax - xmin, ymax - ymin, abs(xmin), abs(ymin), abs(xmax), abs(ymax))
+    target = max(min(_SNAP_RELATIVE * scale, _SNAP_OF_EPS * ctx.eps), _SNAP_FLOOR * scale)
+    return math.ldexp(1.0, math.frexp(target)[1] - 1)  # the largest power of two <= target
+
+
+def snap_displacement(ctx: Context) -> float:
+    """How far this kind's safeguards against GEOS's floating overlay may move the boundary
+    of a leg's allowed set, at most, in (R1, r1) units: added to ``Regions.error_bound``.
+
+    *Links of no thickness* (:class:`_Snap`, grid ``g``): the chain of snapped unions moves
+    a boundary by less than ``64 g`` (``_SNAP_OFFSET`` cells); growing a piece by the square
+    ``[-grow, grow]^2`` by at most ``grow sqrt(2)``; the mitred erosion by ``shrink`` by at
+    most ``_MITRE_LIMIT shrink`` (its corners are bevelled beyond that many times the
+    distance). So by at most ``64 g + 4 g sqrt(2)`` for ``"plain"``, ``64 g (1 + sqrt(2))``
+    for the forbidden set from outside (regions ``"inner"``), and ``64 g + 4 g sqrt(2) + 5
+    (64 g + 4 g sqrt(2))``, about ``418 g``, from inside (regions ``"outer"``; away from
+    sharp corners the erosion moves edges by ``shrink`` only, about ``140 g`` in all). The
+    largest of the three is returned, whatever ``ctx.bound``: the three bounds of a problem
+    share one error bound. It is about ``4e-6 eps`` at the default tolerance, and about
+    ``6e-12`` of the window's scale below tolerances of about 1e-6, where ``g`` is floored:
+    not negligible for tolerances below about 1e-10.
+
+    *Thick links*: the pieces are united by :func:`hexdesign.overlay.union_all`, whose
+    retry snap-rounds on :func:`hexdesign.overlay.snap_grid`; fewer than ``_THICK_CHAIN``
+    overlays in a chain for any count of pieces below ``2^40``, each moving a boundary by at
+    most :func:`hexdesign.overlay.snap_error`. (The thick-link polygons' own error is a bound
+    on the clearance, :func:`clearance_tolerance`, not a distance in the design plane.)
+
+    0 when the problem has no ``interference``.
+    """
+    if ctx.problem.interference is None:
+        return 0.0
+    if ctx.problem.interference.link_diameter > 0.0:
+        return _THICK_CHAIN * overlay.snap_error(overlay.scale_of(ctx.window))
+    g = _snap_grid(ctx)
+    chain = _SNAP_OFFSET * g
+    close = _SNAP_CLOSE * g * math.sqrt(2.0)  # the grown square's corner
+    far = _SNAP_OFFSET * g * math.sqrt(2.0)
+    plain = chain + close
+    outside = chain + far
+    inside = chain + close + _MITRE_LIMIT * (_SNAP_OFFSET * g + close)
+    return max(plain, outside, inside)
 
 
 def _snap(ctx: Context) -> _Snap:
     xmin, ymin, xmax, ymax = ctx.window
-    scale = max(xmax - xmin, ymax - ymin, abs(xmin), abs(ymin), abs(xmax), abs(ymax))
-    target = max(min(_SNAP_RELATIVE * scale, _SNAP_OF_EPS * ctx.eps), _SNAP_FLOOR * scale)
-    grid = math.ldexp(1.0, math.frexp(target)[1] - 1)  # the largest power of two <= target
+    grid = _snap_grid(ctx)
     offset = _SNAP_OFFSET * grid
     close = _SNAP_CLOSE * grid
     side = ctx.forbidden_bound
