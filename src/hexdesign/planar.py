@@ -555,7 +555,8 @@ def _ellipse_polygons(
     corners = np.array([[xmin, ymin], [xmax, ymin], [xmax, ymax], [xmin, ymax]])
     rel = corners[None, :, :] - center[:, None, :]
     local = np.einsum("nij,npi->npj", axes, rel) / semi[:, None, :]
-    holds = np.all(np.sum(local**2, axis=-1) <= 1.0, axis=1)
+    with np.errstate(over="ignore"):  # a sliver's huge radii: inf, not inside
+        holds = np.all(np.sum(local**2, axis=-1) <= 1.0, axis=1)
     out[meets & holds] = box(window)
     thick = semi.min(axis=1) > _THIN * max(xmax - xmin, ymax - ymin)
     todo = np.flatnonzero(meets & ~holds & thick)
