@@ -1694,6 +1694,8 @@ def _thick_regions(
     kfv, kfr = leaves.kink_forbidden
     kink_boxes = np.asarray(shapely.box(*kfr.T), dtype=object).reshape(-1)
     win = ctx.window_polygon
+    # The unions are hexdesign.overlay's: floating, checked, snap-rounded on a failure.
+    scale = overlay.scale_of(ctx.window)
     for v in range(len(var.pair)):
         cover = np.concatenate([box_polys[boxes[:, 0] == v], pieces[pv == v]])
         cover = cover[~shapely.is_empty(cover)]
@@ -1701,7 +1703,7 @@ def _thick_regions(
         extra = np.concatenate([kink_boxes[kfv == v], fpolys[fv == v]])
         extra = extra[~shapely.is_empty(extra)]
         if conservative:
-            geom = shapely.union_all(np.concatenate([[main], extra])) if len(extra) else main
+            geom = overlay.union_all([main, *extra], scale=scale) if len(extra) else main
         else:
             kinks = leaves.kink[leaves.kink[:, 0] == v]
             rects = np.stack(
@@ -1713,13 +1715,17 @@ def _thick_regions(
                 ],
                 axis=1,
             )
-            kink_area = shapely.union_all(shapely.box(*rects.T)) if len(rects) else EMPTY
+            kink_area = (
+                overlay.union_all(np.atleast_1d(shapely.box(*rects.T)), scale=scale)
+                if len(rects)
+                else EMPTY
+            )
             geom = shapely.difference(shapely.difference(win, main), kink_area)
             if len(extra):
-                geom = shapely.union_all(np.concatenate([[geom], extra]))
+                geom = overlay.union_all([geom, *extra], scale=scale)
         geom = polygonal(shapely.intersection(geom, win))
         k = int(var.pair[v])
-        out[k] = shapely.union(out[k], geom) if not out[k].is_empty else geom
+        out[k] = overlay.union_all([out[k], geom], scale=scale) if not out[k].is_empty else geom
     return out, leaves.error
 
 
@@ -1790,7 +1796,8 @@ def compute(ctx: Context) -> KindRegion:
             continue
         arr = np.asarray(mine, dtype=object)
         if snap is None:
-            forbidden = shapely.union_all(arr)
+            # Thick links: the robust union of hexdesign.overlay (see snap_displacement).
+            forbidden = overlay.union_all(mine, scale=overlay.scale_of(ctx.window))
         else:
             # Links of no thickness: a snapped union too (see _Snap) of sets that reach
             # beyond the window, which the difference then cuts far from their edges.
