@@ -35,6 +35,7 @@ from hexdesign.constraints.interference import (
 from hexdesign.geometry import stacked_geometry
 from hexdesign.output import to_geojson
 from hexdesign.problem import Interference, Leg, Problem, Trajectory, Window
+from regression_cases import STRIPS_POINT, two_strips_sharing_an_edge
 
 W40 = Window((0.0, 40.0), (0.0, 40.0))
 W_ALL = Window((-40.0, 40.0), (-40.0, 40.0))
@@ -183,27 +184,10 @@ def test_error_bound_includes_the_snap_displacement():
     assert snap_displacement(Context(demo, stacked_geometry(demo), window, 1e-3)) == 0.0
 
 
-def _two_strips() -> Problem:
-    # From the long run: links 1 and 2 cross on two segments, whose forbidden strips share
-    # an edge up to an ulp; GEOS's floating union of the two came back as the first alone.
-    return Problem(
-        (Leg(156.0, 0.0, 0.0, 17.0), Leg(0.0, 1.0, 0.0, 17.0)),
-        (
-            Trajectory(
-                ((0.0, 0.0, 15.0), (1.390625, 0.0, 16.0), (2.390625, 0.0, 16.0)),
-                (136.0, 80.00000000000001, -90.0),
-            ),
-        ),
-        euler="XYX",
-        interference=Interference(0.0),
-        window=Window((0.0, 1401.6945357355), (0.0, 91.45864835195597)),
-    )
-
-
 @pytest.mark.parametrize("bound", ["plain", "inner", "outer"])
 def test_strips_sharing_an_edge_up_to_an_ulp_unite(bound):
-    problem = _two_strips()
-    x, y = 113.88768102850938, 8.574248282995873  # in the second strip
+    problem = two_strips_sharing_an_edge()
+    x, y = STRIPS_POINT  # in the second strip
     assert bf.crossing(problem, [x], [y])[0, 0]
     ctx = _context(problem, bound, eps=1e-5)
     (forbidden,) = pair_regions(ctx)

@@ -58,6 +58,7 @@ from hexdesign.constraints.interference import clearance_tolerance
 from hexdesign.errors import ProblemTooLargeError
 from hexdesign.loading import parse_problem, problem_to_dict
 from hexdesign.problem import Cone, Interference, JointLimit, Leg, Problem, Trajectory, Window
+from regression_cases import STRIPS_POINT, two_strips_sharing_an_edge
 
 Bound = Literal["plain", "inner", "outer"]
 
@@ -508,19 +509,8 @@ def test_interference_forbidden_piece_lost_in_the_union():
     # segment (check_design and the brute force agree: clearance -0.031 at lambda 0.32),
     # and pair_regions() has that piece, but the leg's allowed set, the window minus
     # union_all([pair set]), keeps it: GEOS unions the two pieces to the first alone.
-    problem = Problem(
-        (Leg(156.0, 0.0, 0.0, 17.0), Leg(0.0, 1.0, 0.0, 17.0)),
-        (
-            Trajectory(
-                ((0.0, 0.0, 15.0), (1.390625, 0.0, 16.0), (2.390625, 0.0, 16.0)),
-                (136.0, 80.00000000000001, -90.0),
-            ),
-        ),
-        euler="XYX",
-        interference=Interference(0.0),
-        window=Window((0.0, 1401.6945357355), (0.0, 91.45864835195597)),
-    )
-    x, y = 113.88768102850938, 8.574248282995873
+    problem = two_strips_sharing_an_edge()
+    x, y = STRIPS_POINT
     assert not hexdesign.check_design(problem, x, y, kinds=["interference"])  # they cross
     assert bfi.crossing(problem, np.array([x]), np.array([y])).all()
     allowed = hexdesign.allowable_region(problem).kinds["interference"].legs[0]
