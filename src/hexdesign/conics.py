@@ -336,7 +336,7 @@ def line_in_cone(
     B = cp * cd - k * k * np.einsum("ni,ni->n", p, d)
     C0 = cp * cp - k * k * np.einsum("ni,ni->n", p, p)
     r1, r2 = _roots(A, B, C0)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # a root at infinity
         r3 = np.where(cd != 0.0, -cp / np.where(cd != 0.0, cd, 1.0), np.nan)
     cand = np.sort(np.stack([r1, r2, r3], axis=1), axis=1)  # NaN last
     cand = np.where(np.isnan(cand), np.inf, cand)
