@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import io
 import os
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -88,6 +89,27 @@ def plot_geometry(
     return artists
 
 
+def _one_legend_entry(drawn: list[Any]) -> list[Any]:
+    """Keep the legend label on the first artist of a geometry only (its parts share it)."""
+    for extra in drawn[1:]:
+        extra.set_label("_nolegend_")
+    return drawn
+
+
+def _leg_outlines(geoms: Sequence[Any], ax: Axes) -> list[Any]:
+    """Each leg's set outlined in its colour; an empty leg keeps a legend entry."""
+    artists: list[Any] = []
+    for i, geom in enumerate(geoms):
+        color = LEG_COLORS[i % len(LEG_COLORS)]
+        drawn = plot_geometry(
+            geom, ax, fill=False, edgecolor=color, linewidth=1.2, label=f"leg {i + 1}"
+        )
+        if not drawn:  # keep the legend entry of an empty leg
+            drawn = ax.plot([], [], color=color, label=f"leg {i + 1} (empty)")
+        artists += _one_legend_entry(drawn)
+    return artists
+
+
 def plot_regions(
     regions: Regions, ax: Axes | None = None, *, legs: bool = True, title: str | None = None
 ) -> list[Any]:
@@ -95,17 +117,7 @@ def plot_regions(
     ax = _axes(ax)
     artists: list[Any] = []
     if legs:
-        for i, geom in enumerate(regions.legs):
-            color = LEG_COLORS[i % len(LEG_COLORS)]
-            drawn = plot_geometry(
-                geom, ax, fill=False, edgecolor=color, linewidth=1.2, label=f"leg {i + 1}"
-            )
-            if not drawn:  # keep the legend entry of an empty leg
-                drawn = ax.plot([], [], color=color, label=f"leg {i + 1} (empty)")
-            else:
-                for extra in drawn[1:]:
-                    extra.set_label("_nolegend_")
-            artists += drawn
+        artists += _leg_outlines(regions.legs, ax)
     common = plot_geometry(
         regions.common,
         ax,
@@ -115,8 +127,7 @@ def plot_regions(
         linewidth=1.5,
         label="all legs",
     )
-    for extra in common[1:]:
-        extra.set_label("_nolegend_")
+    _one_legend_entry(common)
     artists += common
     name = regions.problem.name or os.path.basename(regions.problem.source)
     if title is None:
@@ -296,8 +307,7 @@ def plot_joint_construction(
     patches = plot_geometry(
         region, ax, facecolor="0.85", edgecolor="black", linewidth=2.5, label="allowable region"
     )
-    for extra in patches[1:]:
-        extra.set_label("_nolegend_")
+    _one_legend_entry(patches)
     artists += patches
     traj = problem.trajectories[trajectory]
     name = traj.name or f"trajectories[{trajectory}]"
@@ -319,16 +329,7 @@ def plot_joint_region(
     artists: list[Any] = []
     kind = regions.kinds.get("joints")
     if kind is not None:
-        for i, geom in enumerate(kind.legs):
-            color = LEG_COLORS[i % len(LEG_COLORS)]
-            drawn = plot_geometry(
-                geom, ax, fill=False, edgecolor=color, linewidth=1.2, label=f"leg {i + 1}"
-            )
-            if not drawn:
-                drawn = ax.plot([], [], color=color, label=f"leg {i + 1} (empty)")
-            for extra in drawn[1:]:
-                extra.set_label("_nolegend_")
-            artists += drawn
+        artists += _leg_outlines(kind.legs, ax)
         common = plot_geometry(
             kind.common,
             ax,
@@ -338,8 +339,7 @@ def plot_joint_region(
             linewidth=1.5,
             label="all legs",
         )
-        for extra in common[1:]:
-            extra.set_label("_nolegend_")
+        _one_legend_entry(common)
         artists += common
     name = regions.problem.name or os.path.basename(regions.problem.source)
     if title is None:
@@ -382,8 +382,7 @@ def plot_design(
     artists: list[Any] = plot_geometry(
         regions.common, ax, facecolor="0.75", edgecolor="black", linewidth=1.2, label="inner region"
     )
-    for extra in artists[1:]:
-        extra.set_label("_nolegend_")
+    _one_legend_entry(artists)
     for k, part in enumerate(choice.parts):
         best = k == 0
         color = "tab:red" if best else "tab:blue"
@@ -503,8 +502,7 @@ def plot_workspace_cuts(
         )
         if not drawn:
             drawn = ax.plot([], [], color=color, label=f"z = {z:g} (empty)")
-        for extra in drawn[1:]:
-            extra.set_label("_nolegend_")
+        _one_legend_entry(drawn)
         artists += drawn
         if cut.bounds is not None:
             boxes.append(cut.bounds)
@@ -702,8 +700,7 @@ def plot_trajectory_regions(
             one.common, ax, fill=False, edgecolor="0.7", linewidth=0.4,
             label="one trajectory each" if k == 0 else "_nolegend_",
         )  # fmt: skip
-        for extra in drawn[1:]:
-            extra.set_label("_nolegend_")
+        _one_legend_entry(drawn)
         artists += drawn
     n = len(problem.trajectories)
     name = problem.name or os.path.basename(problem.source)
@@ -959,16 +956,14 @@ def plot_interference_region(
         forbidden, ax, facecolor="tab:red", alpha=0.35, edgecolor="black", linewidth=1.2,
         label=f"link {leg + 1} meets another link",
     )  # fmt: skip
-    for extra in artists[1:]:
-        extra.set_label("_nolegend_")
+    _one_legend_entry(artists)
     for p, g in mine:
         other = p.j if p.i == leg else p.i
         drawn = plot_geometry(
             g, ax, fill=False, edgecolor=LEG_COLORS[other % len(LEG_COLORS)], linewidth=1.0,
             linestyle="--", label=f"with link {other + 1}",
         )  # fmt: skip
-        for extra in drawn[1:]:
-            extra.set_label("_nolegend_")
+        _one_legend_entry(drawn)
         artists += drawn
     for x in (0.0,):
         if window[0] < x < window[2]:
