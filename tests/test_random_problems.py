@@ -584,19 +584,21 @@ def test_links_of_no_thickness_agree_with_bruteforce(problem, tolerance):
     _run(problem, tolerance, bounds=False)
 
 
+#: Thick links are slow (a certified quadtree): small problems, coarse tolerances.
+_THICK_PROBLEMS = strategies.problems(
+    interference="thick",
+    min_legs=2,
+    max_legs=3,
+    max_trajectories=1,
+    max_points=2,
+    windows=("holds", "cuts"),
+)
+_THICK_TOLERANCES = strategies.st.sampled_from((1e-4, 1e-3))
+
+
 @seed(1995_10)
 @_settings(10)
-@given(
-    problem=strategies.problems(
-        interference="thick",
-        min_legs=2,
-        max_legs=3,
-        max_trajectories=1,
-        max_points=2,
-        windows=("holds", "cuts"),
-    ),
-    tolerance=strategies.st.sampled_from((1e-4, 1e-3)),
-)
+@given(problem=_THICK_PROBLEMS, tolerance=_THICK_TOLERANCES)
 def test_thick_links_agree_with_bruteforce(problem, tolerance):
     _run(problem, tolerance, bounds=False, n=60)
 
@@ -742,16 +744,6 @@ def test_long_links_of_no_thickness(problem, tolerance):
 
 @pytest.mark.slow
 @_settings(60)
-@given(
-    problem=strategies.problems(
-        interference="thick",
-        min_legs=2,
-        max_legs=3,
-        max_trajectories=1,
-        max_points=2,
-        windows=("holds", "cuts"),
-    ),
-    tolerance=strategies.st.sampled_from((1e-4, 1e-3)),
-)
+@given(problem=_THICK_PROBLEMS, tolerance=_THICK_TOLERANCES)
 def test_long_thick_links(problem, tolerance):
     _run(problem, tolerance, bounds=False, n=60)
