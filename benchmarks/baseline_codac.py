@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from hexdesign.problem import Problem
+from hexdesign.model.problem import Problem
 
 __all__ = ["CodacPaving", "codac_available", "run_codac"]
 

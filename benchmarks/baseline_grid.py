@@ -47,7 +47,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
-from hexdesign.problem import JointLimit, Problem
+from hexdesign.model.problem import JointLimit, Problem
 
 __all__ = [
     "GridBaseline",

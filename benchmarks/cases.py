@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from hexdesign.problem import Cone, Interference, JointLimit, Leg, Problem, Trajectory
+from hexdesign.model.problem import Cone, Interference, JointLimit, Leg, Problem, Trajectory
 
 __all__ = [
     "ALPHA",

@@ -56,18 +56,18 @@ def main(argv: list[str] | None = None) -> int:
         "--arc-pairs",
         type=float,
         default=None,
-        help="override hexdesign.planar._ARC_PAIRS (0: polygons every round, 1e9: arcs)",
+        help="override hexdesign.sets.planar._ARC_PAIRS (0: polygons every round, 1e9: arcs)",
     )
     args = p.parse_args(argv)
-    import hexdesign.planar
+    import hexdesign.sets.planar
 
-    saved = hexdesign.planar._ARC_PAIRS
+    saved = hexdesign.sets.planar._ARC_PAIRS
     if args.arc_pairs is not None:
-        hexdesign.planar._ARC_PAIRS = args.arc_pairs  # type: ignore[assignment]
+        hexdesign.sets.planar._ARC_PAIRS = args.arc_pairs  # type: ignore[assignment]
     try:
         return _profile(args)
     finally:
-        hexdesign.planar._ARC_PAIRS = saved
+        hexdesign.sets.planar._ARC_PAIRS = saved
 
 
 def _profile(args: argparse.Namespace) -> int:
@@ -109,18 +109,18 @@ STAGES = (
     ("hexdesign.regions", "stacked_geometry"),
     ("hexdesign.regions", "default_window"),
     ("hexdesign.constraints.lengths", "intersect_groups"),
-    ("hexdesign.planar", "_support"),
-    ("hexdesign.planar", "_arc_round"),
-    ("hexdesign._arcs", "_ellipse_crossings"),
-    ("hexdesign._arcs", "_segments"),
-    ("hexdesign._arcs", "_arc_vertices"),
-    ("hexdesign._arcs", "_hulls"),
-    ("hexdesign.planar", "_polygon_round"),
-    ("hexdesign.planar", "_cutting"),
+    ("hexdesign.sets.planar", "_support"),
+    ("hexdesign.sets.planar", "_arc_round"),
+    ("hexdesign.sets.arcs", "_ellipse_crossings"),
+    ("hexdesign.sets.arcs", "_segments"),
+    ("hexdesign.sets.arcs", "_arc_vertices"),
+    ("hexdesign.sets.arcs", "_hulls"),
+    ("hexdesign.sets.planar", "_polygon_round"),
+    ("hexdesign.sets.planar", "_cutting"),
     ("hexdesign.constraints.lengths", "_minimal_pieces"),
     ("hexdesign.constraints.joints", "compute"),
     ("hexdesign.constraints.interference", "compute"),
-    ("hexdesign.overlay", "intersection_all"),
+    ("hexdesign.sets.overlay", "intersection_all"),
 )
 
 

@@ -58,7 +58,7 @@ QUICK_CASES = ("rays64-length", "rays10-length", "rays100-length", "rays10-lengt
 
 def engine_status(case: Case, problem: Any) -> tuple[Any, str]:
     """Run the warm-up call; return (regions, '') or (None, why the case is skipped)."""
-    from hexdesign.errors import HexdesignError
+    from hexdesign.model.errors import HexdesignError
     from hexdesign.regions import allowable_region
 
     try:

@@ -54,7 +54,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
-from hexdesign.problem import Problem
+from hexdesign.model.problem import Problem
 
 __all__ = [
     "SQRT2",

@@ -32,7 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from bruteforce import segment_table
-from hexdesign.problem import Problem
+from hexdesign.model.problem import Problem
 
 __all__ = [
     "COPLANAR_SAMPLES",

@@ -59,7 +59,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
-from hexdesign.problem import JointLimit, Problem
+from hexdesign.model.problem import JointLimit, Problem
 
 __all__ = [
     "Item",

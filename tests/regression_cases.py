@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from hexdesign.problem import Interference, Leg, Problem, Trajectory, Window
+from hexdesign.model.problem import Interference, Leg, Problem, Trajectory, Window
 
 __all__ = ["STRIPS_POINT", "two_strips_sharing_an_edge"]
 

@@ -1,6 +1,6 @@
 """Hypothesis strategies that draw whole random problems.
 
-:func:`problems` draws a complete :class:`~hexdesign.problem.Problem`, as the loader
+:func:`problems` draws a complete :class:`~hexdesign.model.problem.Problem`, as the loader
 would build it (per-leg joint limits already resolved), covering
 
 * 1 to 8 legs with irregular attachment angles, and on purpose the special ones:
@@ -36,7 +36,7 @@ import numpy as np
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from hexdesign.problem import (
+from hexdesign.model.problem import (
     Cone,
     Interference,
     JointLimit,

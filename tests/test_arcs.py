@@ -1,4 +1,4 @@
-"""The intersection of ellipses and strips drawn from its exact arcs (hexdesign._arcs).
+"""The intersection of ellipses and strips drawn from its exact arcs (hexdesign.sets.arcs).
 
 Checked against a brute force that tests the quadratic inequalities ``|L x + m|^2
 <= rho^2`` directly at sample points, and against the polygon path of
@@ -11,8 +11,9 @@ import numpy as np
 import pytest
 import shapely
 
-from hexdesign import _arcs, planar
-from hexdesign.planar import Strips, intersect_groups, quadratic_sets
+from hexdesign.sets import arcs as _arcs
+from hexdesign.sets import planar
+from hexdesign.sets.planar import Strips, intersect_groups, quadratic_sets
 
 WINDOW = (-3.0, -3.0, 3.0, 3.0)
 

@@ -44,16 +44,16 @@ def test_quick_benchmark_of_the_smallest_case_writes_its_report(tmp_path: Path) 
 def test_stage_timing_names_the_stages_and_restores_them(capsys) -> None:
     from benchmarks import profiling
 
-    import hexdesign.planar
+    import hexdesign.sets.planar
 
-    before, pairs = hexdesign.planar._cutting, hexdesign.planar._ARC_PAIRS
+    before, pairs = hexdesign.sets.planar._cutting, hexdesign.sets.planar._ARC_PAIRS
     assert profiling.main(["rays10-length", "--stages", "--repeats", "2"]) == 0
     out = capsys.readouterr().out
     assert "allowable_region" in out and "planar._cutting" in out and "ms" in out
-    assert "_arcs._ellipse_crossings" in out  # the default takes the arcs here
-    assert hexdesign.planar._cutting is before  # unwrapped again
+    assert "arcs._ellipse_crossings" in out  # the default takes the arcs here
+    assert hexdesign.sets.planar._cutting is before  # unwrapped again
     # polygons every round: no arcs, and the threshold restored afterwards
     assert profiling.main(["rays10-length", "--stages", "--repeats", "2", "--arc-pairs", "0"]) == 0
     out = capsys.readouterr().out
-    assert "planar._polygon_round" in out and "_arcs._ellipse_crossings" not in out
-    assert hexdesign.planar._ARC_PAIRS == pairs
+    assert "planar._polygon_round" in out and "arcs._ellipse_crossings" not in out
+    assert hexdesign.sets.planar._ARC_PAIRS == pairs

@@ -15,7 +15,7 @@ from scipy.spatial.transform import Rotation
 
 import bruteforce
 from bruteforce import SQRT2, grid, length_extremes, length_margin, length_valid, segment_table
-from hexdesign.problem import Leg, Problem, Trajectory
+from hexdesign.model.problem import Leg, Problem, Trajectory
 
 RNG_SEED = 20240613
 

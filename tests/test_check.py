@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from hexdesign.check import CheckItem, Verdict, check_design, check_designs, verdicts_to_table
-from hexdesign.problem import Leg, Problem, Trajectory
+from hexdesign.model.problem import Leg, Problem, Trajectory
 
 ANGLES = (0.0, 60.0, 120.0, 180.0, 240.0, 300.0)
 
@@ -251,12 +251,12 @@ def test_check_designs_equals_check_design_per_row() -> None:
 
 
 def test_check_designs_chunks_agree(monkeypatch: pytest.MonkeyPatch) -> None:
-    import hexdesign.check as check
+    import hexdesign.check.verify as check
 
     problem = tilted_problem("ZXZ")
     designs = np.random.default_rng(7).uniform(0, 40, size=(9, 2))
     whole = check_designs(problem, designs)
-    monkeypatch.setattr(check, "_CHUNK_ELEMENTS", 1)
+    monkeypatch.setattr(check, "CHUNK_ELEMENTS", 1)
     assert check_designs(problem, designs) == whole
 
 

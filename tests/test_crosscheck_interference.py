@@ -37,7 +37,7 @@ from bruteforce import grid
 from hexdesign.constraints import Context
 from hexdesign.constraints.interference import clearance_tolerance, pair_regions, pairs
 from hexdesign.geometry import stacked_geometry
-from hexdesign.problem import Interference, Leg, Problem, Trajectory, Window
+from hexdesign.model.problem import Interference, Leg, Problem, Trajectory, Window
 
 MERLET_ALPHA = (35.0, 145.0, 155.0, 265.0, 275.0, 25.0)
 MERLET_BETA = (85.0, 95.0, 205.0, 215.0, 325.0, 335.0)

@@ -33,7 +33,7 @@ from bruteforce_joints import (
     joint_valid,
     joint_valid_dense,
 )
-from hexdesign.problem import Cone, JointLimit, Leg, Problem, Trajectory, Window
+from hexdesign.model.problem import Cone, JointLimit, Leg, Problem, Trajectory, Window
 
 TOLERANCE = 1e-5
 GRID = 300

@@ -23,7 +23,7 @@ from hypothesis import strategies as st
 
 import hexdesign
 from bruteforce import SQRT2, grid, length_margin, length_valid
-from hexdesign.problem import Leg, Problem, Trajectory, Window
+from hexdesign.model.problem import Leg, Problem, Trajectory, Window
 
 TOLERANCE = 1e-5  # relative to the window size, as passed to the engine
 TARGET = 1e-4  # the product target: error_bound <= TARGET * window.size

@@ -8,8 +8,8 @@ import shapely
 
 import hexdesign
 from bruteforce import SQRT2, grid, length_margin, length_valid
-from hexdesign.errors import ProblemTooLargeError
-from hexdesign.problem import Leg, Problem, Trajectory, Window
+from hexdesign.model.errors import ProblemTooLargeError
+from hexdesign.model.problem import Leg, Problem, Trajectory, Window
 
 ALPHA = (35.0, 145.0, 155.0, 265.0, 275.0, 25.0)
 BETA = (85.0, 95.0, 205.0, 215.0, 325.0, 335.0)

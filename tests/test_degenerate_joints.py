@@ -23,7 +23,7 @@ from scipy.spatial.transform import Rotation
 import hexdesign
 from bruteforce import grid
 from bruteforce_joints import joint_margin, joint_valid
-from hexdesign.problem import Cone, JointLimit, Leg, Problem, Trajectory, Window
+from hexdesign.model.problem import Cone, JointLimit, Leg, Problem, Trajectory, Window
 
 W = Window((0.0, 40.0), (0.0, 40.0))
 BOUNDS = ("plain", "inner", "outer")
@@ -439,7 +439,7 @@ def test_roots_of_a_quadratic_with_a_middle_term_of_rounding_size():
     # Found by the long random run: B = -2e-308 made the unused linear branch overflow.
     import warnings
 
-    from hexdesign.conics import _roots
+    from hexdesign.sets.conics import _roots
 
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)

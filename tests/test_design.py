@@ -12,7 +12,7 @@ import shapely
 
 import hexdesign
 from hexdesign.cli import main
-from hexdesign.design import CIRCLE_POINTS, best_design, design_parts
+from hexdesign.design.choice import CIRCLE_POINTS, best_design, design_parts
 
 EXAMPLES = Path(__file__).parents[1] / "src" / "hexdesign" / "examples"
 DATA = Path(__file__).parent / "data"
@@ -261,7 +261,7 @@ def test_cli_design_bad_input_exits_2(argv, capsys):
 
 
 def test_cli_design_verification_failure_exits_3(monkeypatch, capsys):
-    import hexdesign.design as design
+    import hexdesign.design.choice as design
 
     problem = hexdesign.example_problem("demo")
     bogus = _bogus(problem)
@@ -275,7 +275,7 @@ def test_cli_design_verification_failure_exits_3(monkeypatch, capsys):
 def test_plot_design_draws_the_region_circles_and_the_design():
     import matplotlib.pyplot as plt
 
-    from hexdesign.plotting import plot_design
+    from hexdesign.outputs.plotting import plot_design
 
     problem = hexdesign.example_problem("demo")
     inner = hexdesign.allowable_region(problem, bound="inner")

@@ -13,7 +13,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import hexdesign
-from hexdesign.errors import ProblemError
+from hexdesign.model.errors import ProblemError
 
 VALID = (
     b"legs:\n  - {alpha: 0, beta: 10, rho_min: 1, rho_max: 2}\n"

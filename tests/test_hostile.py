@@ -8,7 +8,7 @@ message of at most ten lines that names the file and the place (line or key path
 with no traceback unless ``--debug``; and no output file may appear.
 
 Also here: problems too large to compute are refused up front with the number they
-exceed, and output files are written atomically (``output.write_atomic``).
+exceed, and output files are written atomically (``outputs.files.write_atomic``).
 """
 
 from __future__ import annotations
@@ -27,10 +27,11 @@ import pytest
 import yaml
 
 import hexdesign
-from hexdesign import output, regions
+from hexdesign import regions
 from hexdesign.cli import main
-from hexdesign.errors import ProblemTooLargeError
-from hexdesign.loading import MAX_DEPTH, MAX_FILE_BYTES
+from hexdesign.model.errors import ProblemTooLargeError
+from hexdesign.model.loading import MAX_DEPTH, MAX_FILE_BYTES
+from hexdesign.outputs import files as output
 
 TESTS = Path(__file__).parent
 BAD = TESTS / "bad"
@@ -452,7 +453,7 @@ class _Failing:
 
 
 def _fail_mid_write(monkeypatch: pytest.MonkeyPatch, error: BaseException, seen: list[str]) -> None:
-    """Make ``output.write_atomic`` fail in the middle of writing, after the temporary file exists."""
+    """Make ``outputs.files.write_atomic`` fail in the middle of writing, after the temporary file exists."""
     real_fdopen = os.fdopen
 
     def fdopen(fd: int, *args: Any, **kwargs: Any) -> Any:

@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 
 import hexdesign
-from hexdesign.indices import (
+from hexdesign.design.indices import (
     CRITERIA,
     Load,
     criterion_values,
@@ -31,7 +31,7 @@ from hexdesign.indices import (
     performance,
     poses,
 )
-from hexdesign.problem import Leg, Problem, Trajectory
+from hexdesign.model.problem import Leg, Problem, Trajectory
 
 RHO0 = math.sqrt(6) / 3  # R1 = r1
 HEIGHT = 1 / math.sqrt(3)

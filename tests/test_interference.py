@@ -17,7 +17,6 @@ from hypothesis import strategies as st
 import bruteforce_interference as bf
 import hexdesign
 from bruteforce import grid
-from hexdesign import overlay
 from hexdesign.check import check_design, check_designs
 from hexdesign.constraints import Context, kind_module
 from hexdesign.constraints import interference as interference_kind
@@ -25,16 +24,19 @@ from hexdesign.constraints.interference import (
     FEATURE,
     JOINT_FRACTION,
     KIND,
-    _segments,
-    _thick_regions,
     clearance_tolerance,
     pair_regions,
     pairs,
     snap_displacement,
 )
+from hexdesign.constraints.interference import common as interference_common
+from hexdesign.constraints.interference.common import make_snap, segments_of
+from hexdesign.constraints.interference.exact import crossing_pieces
+from hexdesign.constraints.interference.thick import thick_regions
 from hexdesign.geometry import stacked_geometry
-from hexdesign.output import to_geojson
-from hexdesign.problem import Interference, Leg, Problem, Trajectory, Window
+from hexdesign.model.problem import Interference, Leg, Problem, Trajectory, Window
+from hexdesign.outputs.geojson import to_geojson
+from hexdesign.sets import overlay
 from regression_cases import STRIPS_POINT, two_strips_sharing_an_edge
 
 W40 = Window((0.0, 40.0), (0.0, 40.0))
@@ -109,9 +111,9 @@ def test_zero_thickness_bounds_differ_by_the_snap_offsets_only():
     # or inwards by offsets of grid cells (see _Snap), far below the error bound.
     problem = hexdesign.example_problem("merlet-interference")
     ctx = _context(problem)
-    snap = interference_kind._snap(ctx)
+    snap = make_snap(ctx)
     plain, inner, outer = (pair_regions(_context(problem, b)) for b in ("plain", "inner", "outer"))
-    reach = 2 * (snap.grow + interference_kind._SNAP_OFFSET * snap.grid * np.sqrt(2))
+    reach = 2 * (snap.grow + interference_common._SNAP_OFFSET * snap.grid * np.sqrt(2))
     assert reach < 1e-5 * ctx.eps
     assert sum(not a.is_empty for a in plain) >= 3
     for a, b, c in zip(plain, inner, outer, strict=True):
@@ -132,12 +134,12 @@ def test_snap_grid_is_a_power_of_two_far_below_the_error_bound():
         window = Window((lo, hi), (lo, hi))
         problem = _problem([(0.0, 0.0), (120.0, 60.0)], [Trajectory(((0, 0, 20),))], window=window)
         ctx = Context(problem, stacked_geometry(problem), window.bounds, eps, "plain")
-        snap = interference_kind._snap(ctx)
+        snap = make_snap(ctx)
         mantissa, _ = np.frexp(snap.grid)
         assert mantissa == 0.5
         scale = max(abs(lo), abs(hi), hi - lo)
         assert 2.0**-47 * scale <= snap.grid <= max(1e-8 * eps, 2.0**-46 * scale)
-        assert snap.margin > 10 * interference_kind._SNAP_OFFSET * snap.grid
+        assert snap.margin > 10 * interference_common._SNAP_OFFSET * snap.grid
 
 
 def test_error_bound_includes_the_snap_displacement():
@@ -154,7 +156,7 @@ def test_error_bound_includes_the_snap_displacement():
         eps = tolerance * regions.window.size
         ctx = Context(problem, stacked_geometry(problem), regions.window.bounds, eps)
         moved = snap_displacement(ctx)
-        grid = interference_kind._snap(ctx).grid
+        grid = make_snap(ctx).grid
         assert moved >= 64 * (1 + np.sqrt(2)) * grid  # at least the inner bound's offsets
         chain = overlay.snap_depth(len(regions.kinds)) + overlay.snap_depth(len(problem.legs))
         rest = eps + chain * overlay.snap_error(overlay.scale_of(regions.window.bounds))
@@ -225,9 +227,9 @@ def test_inner_and_outer_bounds_keep_their_side_of_the_boundary(angles, points, 
     # where the snapped plain set may err; and 1e-6 of the window away, the plain set is the brute force's.
     problem = _problem(angles, [Trajectory(tuple(points), orientation)], window=W_ALL)
     ctx = _context(problem, eps=1e-5)
-    snap = interference_kind._snap(ctx)
+    snap = make_snap(ctx)
     exact = dataclasses.replace(snap, grow=0.0, shrink=0.0, margin=0.0)
-    geoms, pk, _ = interference_kind._crossing_pieces(ctx, pairs(problem), _segments(ctx), exact)
+    geoms, pk, _ = crossing_pieces(ctx, pairs(problem), segments_of(ctx), exact)
     win = ctx.window_polygon
     plain = pair_regions(ctx)
     from_inside = pair_regions(_context(problem, "outer", eps=1e-5))
@@ -493,7 +495,7 @@ def test_thick_error_bound_is_met():
     problem = _merlet(1.0)
     problem = dataclasses.replace(problem, window=W40)
     ctx = _context(problem, eps=1e-5)
-    _, error = _thick_regions(ctx, pairs(problem), _segments(ctx), 1.0)
+    _, error = thick_regions(ctx, pairs(problem), segments_of(ctx), 1.0)
     tau = clearance_tolerance(ctx.eps, ctx.window)
     assert 0.0 < error <= tau
 
@@ -561,7 +563,7 @@ def test_thin_links_tend_to_links_of_no_thickness_in_area():
 def test_plot_interference_region_draws_figure7():
     import matplotlib.pyplot as plt
 
-    from hexdesign.plotting import plot_interference_region
+    from hexdesign.outputs.plotting import plot_interference_region
 
     fig, ax = plt.subplots()
     artists = plot_interference_region(
@@ -575,7 +577,7 @@ def test_plot_interference_region_draws_figure7():
 
 
 def test_plot_interference_region_needs_interference():
-    from hexdesign.plotting import plot_interference_region
+    from hexdesign.outputs.plotting import plot_interference_region
 
     with pytest.raises(ValueError, match="interference"):
         plot_interference_region(hexdesign.example_problem("demo"))
@@ -587,7 +589,7 @@ def test_plot_interference_region_needs_interference():
 def test_plot_robot_3d_highlights_the_two_closest_links(lam):
     import matplotlib.pyplot as plt
 
-    from hexdesign.plotting import plot_robot_3d
+    from hexdesign.outputs.plotting import plot_robot_3d
 
     artists = plot_robot_3d(hexdesign.example_problem("thick-links"), 4.0, 17.0, lam=lam)
     thick = [a for a in artists if hasattr(a, "get_linewidth") and a.get_label().startswith("leg ")]

@@ -15,10 +15,10 @@ from hypothesis import strategies as st
 
 import hexdesign
 from hexdesign.check import check_design
-from hexdesign.conics import cone_sections, line_in_cone
 from hexdesign.constraints import Context, joints
 from hexdesign.geometry import stacked_geometry
-from hexdesign.problem import Cone, JointLimit, Leg, Problem, Trajectory, Window
+from hexdesign.model.problem import Cone, JointLimit, Leg, Problem, Trajectory, Window
+from hexdesign.sets.conics import cone_sections, line_in_cone
 
 MINIMAL: dict[str, Any] = {
     "legs": [
@@ -742,7 +742,7 @@ def test_plot_joint_construction_draws_the_pencil_and_the_region():
     from matplotlib.lines import Line2D
     from matplotlib.patches import PathPatch
 
-    from hexdesign.plotting import plot_joint_construction
+    from hexdesign.outputs.plotting import plot_joint_construction
 
     problem = hexdesign.example_problem("merlet-pyramid")
     artists = plot_joint_construction(problem, leg=0)
@@ -779,7 +779,7 @@ def test_plot_joint_construction_draws_the_pencil_and_the_region():
 def test_plot_joint_region():
     import matplotlib.pyplot as plt
 
-    from hexdesign.plotting import plot_joint_region
+    from hexdesign.outputs.plotting import plot_joint_region
 
     regions = hexdesign.allowable_region(hexdesign.example_problem("spherical-robot"))
     artists = plot_joint_region(regions)

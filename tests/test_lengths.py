@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from hexdesign.constraints import Context, lengths
 from hexdesign.constraints.lengths import _point_sets, _segment_sets, leg_sets
 from hexdesign.geometry import stacked_geometry
-from hexdesign.problem import Leg, Problem, Trajectory
+from hexdesign.model.problem import Leg, Problem, Trajectory
 
 angles = st.floats(0, 360, allow_nan=False)
 coords = st.floats(-15, 15, allow_nan=False)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hexdesign import _linalg
+from hexdesign.sets import linalg as _linalg
 
 
 @pytest.mark.parametrize("shape", [(3, 2, 4), (50_000, 3, 64), (6, 5, 40_000), (1, 1, 1)])

@@ -1,4 +1,4 @@
-"""Tests of hexdesign.loading: problem files in, frozen problems out, clear errors."""
+"""Tests of hexdesign.model.loading: problem files in, frozen problems out, clear errors."""
 
 from __future__ import annotations
 
@@ -16,9 +16,9 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hexdesign import loading
-from hexdesign.errors import ProblemError
-from hexdesign.loading import (
+from hexdesign.model import loading
+from hexdesign.model.errors import ProblemError
+from hexdesign.model.loading import (
     MAX_FILE_BYTES,
     example_names,
     example_problem,
@@ -26,7 +26,7 @@ from hexdesign.loading import (
     parse_problem,
     problem_to_dict,
 )
-from hexdesign.problem import Cone, Interference, JointLimit, Problem, Window
+from hexdesign.model.problem import Cone, Interference, JointLimit, Problem, Window
 
 TESTS = Path(__file__).parent
 DATA = TESTS / "data"

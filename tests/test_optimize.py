@@ -12,9 +12,9 @@ from matplotlib.contour import ContourSet
 
 import hexdesign
 from hexdesign.cli import main
-from hexdesign.indices import CRITERIA, Load, criterion_values
-from hexdesign.optimize import deepest_point, optimize_design, search_region
-from hexdesign.plotting import plot_criterion_map
+from hexdesign.design.indices import CRITERIA, Load, criterion_values
+from hexdesign.design.optimize import deepest_point, optimize_design, search_region
+from hexdesign.outputs.plotting import plot_criterion_map
 from test_singularity import singular_problem
 
 EXAMPLES = Path(__file__).parents[1] / "src" / "hexdesign" / "examples"

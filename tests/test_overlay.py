@@ -1,4 +1,4 @@
-"""The robust overlay layer (hexdesign.overlay): floating GEOS, snap rounding when it fails."""
+"""The robust overlay layer (hexdesign.sets.overlay): floating GEOS, snap rounding when it fails."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ import shapely
 from shapely.errors import GEOSException
 
 import hexdesign
-from hexdesign import overlay
-from hexdesign.problem import Leg, Problem, Trajectory
+from hexdesign.model.problem import Leg, Problem, Trajectory
+from hexdesign.sets import overlay
 
 # Complementary half-planes of a window whose shared edge ends at ...167 in one and
 # ...166 in the other (tests/test_random_problems.py, test_geos_overlay_of_edges_equal_to_an_ulp):

@@ -8,8 +8,8 @@ import shapely
 from hypothesis import given, seed, settings
 from hypothesis import strategies as st
 
-from hexdesign.errors import ProblemTooLargeError
-from hexdesign.planar import Strips, ellipse_chord_count, quadratic_sets, strip_polygons
+from hexdesign.model.errors import ProblemTooLargeError
+from hexdesign.sets.planar import Strips, ellipse_chord_count, quadratic_sets, strip_polygons
 
 
 def _ellipse(center, angle, s1, s2):

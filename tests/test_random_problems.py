@@ -51,13 +51,13 @@ import hexdesign
 import strategies
 from bruteforce import SQRT2, grid, length_margin, length_valid
 from bruteforce_joints import joint_margin, joint_valid
-from hexdesign import planar
 from hexdesign.cli import main
 from hexdesign.constraints import KINDS
 from hexdesign.constraints.interference import clearance_tolerance
-from hexdesign.errors import ProblemTooLargeError
-from hexdesign.loading import parse_problem, problem_to_dict
-from hexdesign.problem import Cone, Interference, JointLimit, Leg, Problem, Trajectory, Window
+from hexdesign.model.errors import ProblemTooLargeError
+from hexdesign.model.loading import parse_problem, problem_to_dict
+from hexdesign.model.problem import Cone, Interference, JointLimit, Leg, Problem, Trajectory, Window
+from hexdesign.sets import planar
 from regression_cases import STRIPS_POINT, two_strips_sharing_an_edge
 
 Bound = Literal["plain", "inner", "outer"]
@@ -488,7 +488,7 @@ def test_geos_overlay_of_edges_equal_to_an_ulp():
     # half-planes of a window (their shared edge ends at 0.7861166892456167 in one and
     # ...166 in the other) intersect to one of them, whole; in a sampling of 2000 such
     # pairs 1 % were wrong. Snap rounding (grid_size) gets them right. This is GEOS
-    # itself, so it stays an expected failure; hexdesign.overlay, which combines the
+    # itself, so it stays an expected failure; hexdesign.sets.overlay, which combines the
     # regions, catches the wrong answer and snap-rounds (tests/test_overlay.py).
     a = shapely.from_wkt(
         "POLYGON ((0 0, 0 19.30232372362575, 19.695112547163536 19.30232372362575, "
@@ -523,7 +523,7 @@ def test_interference_kind_common_overlay_does_not_raise(tmp_path, capsys):
     # region raised a GEOSException, so summary() did, and `hexdesign region` exited 3.
     # GEOS raised on a GeometryCollection of polygons and lines (the intersection of two
     # legs' sets, which touch along segments) intersected with a third, empty, set.
-    # Fixed in hexdesign.overlay: area only at every step, snap rounding on failure.
+    # Fixed in hexdesign.sets.overlay: area only at every step, snap rounding on failure.
     cone = JointLimit(frame="radial", cone=Cone((0.0, 0.0, 1.0), 15.0))
     legs = (
         Leg(1.0, 1.0, 0.0, 17.0),

@@ -10,8 +10,9 @@ import shapely
 
 import hexdesign
 from bruteforce import grid, length_valid
-from hexdesign.output import to_geojson, write_atomic
-from hexdesign.problem import Leg, Problem, Trajectory, Window
+from hexdesign.model.problem import Leg, Problem, Trajectory, Window
+from hexdesign.outputs.files import write_atomic
+from hexdesign.outputs.geojson import to_geojson
 
 ALPHA = (35, 145, 155, 265, 275, 25)
 BETA = (85, 95, 205, 215, 325, 335)
@@ -152,7 +153,7 @@ def test_write_atomic_replaces_and_leaves_no_temporary(tmp_path):
 def test_plots_return_their_artists():
     import matplotlib.pyplot as plt
 
-    from hexdesign.plotting import plot_leg_construction, plot_regions
+    from hexdesign.outputs.plotting import plot_leg_construction, plot_regions
 
     regions = hexdesign.allowable_region(_paper())
     fig, ax = plt.subplots()

@@ -13,7 +13,7 @@ import shapely
 
 import hexdesign
 from hexdesign.cli import main
-from hexdesign.report import (
+from hexdesign.outputs.report import (
     REPORT_STEPS,
     boundary_attribution,
     make_report,
@@ -217,7 +217,7 @@ def test_verification_table_groups_by_kind():
 def test_plot_boundary_attribution_and_trajectory_regions():
     import matplotlib.pyplot as plt
 
-    from hexdesign.plotting import plot_boundary_attribution, plot_trajectory_regions
+    from hexdesign.outputs.plotting import plot_boundary_attribution, plot_trajectory_regions
 
     regions = hexdesign.allowable_region(hexdesign.example_problem("demo"))
     attribution = boundary_attribution(regions, samples=60)

@@ -17,19 +17,18 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 import hexdesign
-from hexdesign.errors import ProblemError
-from hexdesign.problem import Leg, Problem, Trajectory
-from hexdesign.singularity import (
+from hexdesign.check import check_kinds
+from hexdesign.check.singularity import (
     DEGREE,
-    _design_polynomials,
     analyse_segments,
-    check_kinds,
     det_coefficients,
     segment_table,
-    singularity_features,
-    singularity_free_region,
     unit_interval_roots,
 )
+from hexdesign.design.singularity import _design_polynomials, singularity_free_region
+from hexdesign.model.errors import ProblemError
+from hexdesign.model.problem import Leg, Problem, Trajectory
+from hexdesign.outputs.geojson import singularity_features
 
 TRAJECTORIES = (
     Trajectory(((0, 0, 20), (10, 10, 20)), (0, 0, 0), "T0"),

@@ -19,8 +19,8 @@ import shapely
 from scipy.spatial.transform import Rotation
 
 import hexdesign
-from hexdesign.loading import parse_problem
-from hexdesign.workspace import default_z_levels, workspace_cut, workspace_cuts
+from hexdesign.design.workspace import default_z_levels, workspace_cut, workspace_cuts
+from hexdesign.model.loading import parse_problem
 
 ALPHA = (35, 145, 155, 265, 275, 25)
 BETA = (85, 95, 205, 215, 325, 335)
@@ -177,7 +177,7 @@ def test_interference_is_flagged_as_not_clipped():
 
 
 def test_the_chosen_designs_trajectories_lie_in_their_cuts():
-    from hexdesign.design import best_design
+    from hexdesign.design.choice import best_design
 
     choice = best_design(DEMO)
     assert choice
@@ -240,7 +240,7 @@ def test_finer_tolerance_gives_a_smaller_bound_and_a_closer_area():
 def test_plot_workspace_cuts_draws_every_level_and_the_nearby_trajectories():
     import matplotlib.pyplot as plt
 
-    from hexdesign.plotting import plot_workspace_cuts
+    from hexdesign.outputs.plotting import plot_workspace_cuts
 
     fig, ax = plt.subplots()
     artists = plot_workspace_cuts(DEMO, 33.0, 3.0, z_levels=[15.0, 20.0, 200.0], ax=ax)
@@ -262,7 +262,7 @@ def test_plot_workspace_cuts_draws_every_level_and_the_nearby_trajectories():
 def test_plot_robot_draws_the_pose():
     import matplotlib.pyplot as plt
 
-    from hexdesign.plotting import plot_robot
+    from hexdesign.outputs.plotting import plot_robot
 
     artists = plot_robot(DEMO, 33.0, 3.0, trajectory=0, lam=0.5)
     base, platform, *legs, path = artists

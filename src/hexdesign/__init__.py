@@ -18,6 +18,11 @@ command-line tool start fast.
 from __future__ import annotations
 
 import importlib
+import importlib.abc
+import importlib.util
+import sys
+import types
+import warnings
 from importlib.metadata import PackageNotFoundError, version
 from typing import TYPE_CHECKING, Any
 
@@ -27,38 +32,38 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0.0.0"
 
 _LAZY = {
-    "load_problem": "loading",
-    "parse_problem": "loading",
-    "problem_to_dict": "loading",
-    "example_problem": "loading",
-    "example_names": "loading",
+    "load_problem": "model.loading",
+    "parse_problem": "model.loading",
+    "problem_to_dict": "model.loading",
+    "example_problem": "model.loading",
+    "example_names": "model.loading",
     "allowable_region": "regions",
     "Regions": "regions",
     "KindRegion": "regions",
     "check_design": "check",
     "check_designs": "check",
     "Verdict": "check",
-    "to_geojson": "output",
-    "best_design": "design",
-    "DesignChoice": "design",
-    "workspace_cut": "workspace",
-    "make_report": "report",
-    "write_report": "report",
-    "optimize_design": "optimize",
-    "performance": "indices",
-    "Load": "indices",
-    "singularity_free_region": "singularity",
-    "Problem": "problem",
-    "Leg": "problem",
-    "Trajectory": "problem",
-    "JointLimit": "problem",
-    "Cone": "problem",
-    "Joints": "problem",
-    "Interference": "problem",
-    "Window": "problem",
-    "HexdesignError": "errors",
-    "ProblemError": "errors",
-    "ProblemTooLargeError": "errors",
+    "to_geojson": "outputs.geojson",
+    "best_design": "design.choice",
+    "DesignChoice": "design.choice",
+    "workspace_cut": "design.workspace",
+    "make_report": "outputs.report",
+    "write_report": "outputs.report",
+    "optimize_design": "design.optimize",
+    "performance": "design.indices",
+    "Load": "design.indices",
+    "singularity_free_region": "design.singularity",
+    "Problem": "model.problem",
+    "Leg": "model.problem",
+    "Trajectory": "model.problem",
+    "JointLimit": "model.problem",
+    "Cone": "model.problem",
+    "Joints": "model.problem",
+    "Interference": "model.problem",
+    "Window": "model.problem",
+    "HexdesignError": "model.errors",
+    "ProblemError": "model.errors",
+    "ProblemTooLargeError": "model.errors",
 }
 
 __all__ = [
@@ -98,27 +103,61 @@ __all__ = [
 ]
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .check import Verdict, check_design, check_designs
-    from .design import DesignChoice, best_design
-    from .errors import HexdesignError, ProblemError, ProblemTooLargeError
-    from .indices import Load, performance
-    from .loading import (
+    from hexdesign.check import Verdict, check_design, check_designs
+    from hexdesign.design.choice import DesignChoice, best_design
+    from hexdesign.design.indices import Load, performance
+    from hexdesign.design.optimize import optimize_design
+    from hexdesign.design.singularity import singularity_free_region
+    from hexdesign.design.workspace import workspace_cut
+    from hexdesign.model.errors import HexdesignError, ProblemError, ProblemTooLargeError
+    from hexdesign.model.loading import (
         example_names,
         example_problem,
         load_problem,
         parse_problem,
         problem_to_dict,
     )
-    from .optimize import optimize_design
-    from .output import to_geojson
-    from .problem import Cone, Interference, JointLimit, Joints, Leg, Problem, Trajectory, Window
-    from .regions import KindRegion, Regions, allowable_region
-    from .report import make_report, write_report
-    from .singularity import singularity_free_region
-    from .workspace import workspace_cut
+    from hexdesign.model.problem import (
+        Cone,
+        Interference,
+        JointLimit,
+        Joints,
+        Leg,
+        Problem,
+        Trajectory,
+        Window,
+    )
+    from hexdesign.outputs.geojson import to_geojson
+    from hexdesign.outputs.report import make_report, write_report
+    from hexdesign.regions import KindRegion, Regions, allowable_region
+
+
+#: Module paths of hexdesign 0.1, before the packages: each still imports, as the
+#: module that replaced it (one target) or as a view of the modules its names went
+#: to (several), with a DeprecationWarning naming the new place.
+_MOVED: dict[str, tuple[str, ...]] = {
+    "problem": ("model.problem",),
+    "loading": ("model.loading",),
+    "errors": ("model.errors",),
+    "planar": ("sets.planar",),
+    "overlay": ("sets.overlay",),
+    "conics": ("sets.conics",),
+    "workspace": ("design.workspace",),
+    "indices": ("design.indices",),
+    "optimize": ("design.optimize",),
+    "plotting": ("outputs.plotting",),
+    "singularity": ("design.singularity", "check.singularity", "check", "outputs.geojson"),
+    "output": ("outputs.geojson", "outputs.files"),
+    "report": ("outputs.report", "design.attribution"),
+    "cli_design": ("cli.design", "cli.report", "cli.figures"),
+    "cli_optimize": ("cli.optimize",),
+}
 
 
 def __getattr__(name: str) -> Any:
+    if name in _MOVED:
+        # hexdesign.plotting and the other old module paths, as attributes
+        return importlib.import_module(f"{__name__}.{name}")
     module = _LAZY.get(name)
     if module is None:
         raise AttributeError(f"module 'hexdesign' has no attribute {name!r}")
@@ -129,3 +168,52 @@ def __getattr__(name: str) -> Any:
 
 def __dir__() -> list[str]:
     return sorted(__all__)
+
+
+class _MovedModule(types.ModuleType):
+    """An old module path whose names went to several modules: looked up in order."""
+
+    def __init__(self, name: str, targets: tuple[str, ...]) -> None:
+        super().__init__(name)
+        self.__targets = targets
+
+    def __getattr__(self, attr: str) -> Any:
+        if attr.startswith("__"):
+            raise AttributeError(attr)
+        for target in self.__targets:
+            module = importlib.import_module(target)
+            if hasattr(module, attr):
+                return getattr(module, attr)
+        places = ", ".join(self.__targets)
+        raise AttributeError(
+            f"{self.__name__}.{attr} is gone: the module moved to {places}, "
+            f"which have no {attr!r} (see docs/architecture.md)"
+        )
+
+
+class _MovedFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
+    """Imports ``hexdesign.planar`` and the other old paths of :data:`_MOVED`."""
+
+    def find_spec(self, fullname: str, path: Any, target: Any = None) -> Any:
+        prefix, _, old = fullname.rpartition(".")
+        if prefix != __name__ or old not in _MOVED:
+            return None
+        return importlib.util.spec_from_loader(fullname, self)
+
+    def create_module(self, spec: Any) -> types.ModuleType:
+        targets = tuple(f"{__name__}.{t}" for t in _MOVED[spec.name.rpartition(".")[2]])
+        warnings.warn(
+            f"{spec.name} moved to {' and '.join(targets)}; the old path is kept for "
+            "compatibility (see docs/architecture.md)",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        if len(targets) == 1:
+            return importlib.import_module(targets[0])
+        return _MovedModule(spec.name, targets)
+
+    def exec_module(self, module: types.ModuleType) -> None:
+        return None
+
+
+sys.meta_path.append(_MovedFinder())

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .problem import Problem, Trajectory
+from hexdesign.model.problem import Problem, Trajectory
 
 __all__ = [
     "StackedGeometry",

@@ -16,12 +16,12 @@ from typing import Any
 import numpy as np
 import shapely
 
-from . import overlay
-from .constraints import KINDS, Context, KindRegion, kind_module
-from .errors import ProblemTooLargeError
-from .geometry import StackedGeometry, stacked_geometry
-from .planar import Bound
-from .problem import Problem, Window
+from hexdesign.constraints import KINDS, Context, KindRegion, kind_module
+from hexdesign.geometry import StackedGeometry, stacked_geometry
+from hexdesign.model.errors import ProblemTooLargeError
+from hexdesign.model.problem import Problem, Window
+from hexdesign.sets import overlay
+from hexdesign.sets.planar import Bound
 
 __all__ = ["DEFAULT_TOLERANCE", "MAX_SETS", "Regions", "allowable_region", "default_window"]
 
@@ -138,7 +138,7 @@ def default_window(problem: Problem, geometry: StackedGeometry | None = None) ->
     only), or every box is empty, the square ``[0, 2 F]^2`` with ``F`` the
     largest ``rho_max`` plus the largest distance of a path point from the origin.
     """
-    from .constraints.lengths import max_ellipse_boxes
+    from hexdesign.constraints.lengths import max_ellipse_boxes
 
     geo = geometry if geometry is not None else stacked_geometry(problem)
     boxes = max_ellipse_boxes(problem, geo)
@@ -183,7 +183,7 @@ def allowable_region(
     window
         Overrides the problem's window (and the default one).
     max_sets
-        Refuse (:class:`~hexdesign.errors.ProblemTooLargeError`) problems with more
+        Refuse (:class:`~hexdesign.model.errors.ProblemTooLargeError`) problems with more
         than this many legs x (path points + segments); None: :data:`MAX_SETS`, read
         at each call (so that setting ``hexdesign.regions.MAX_SETS`` takes effect).
 

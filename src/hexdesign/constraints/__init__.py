@@ -20,10 +20,10 @@ from typing import Literal
 
 import shapely
 
-from .. import overlay
-from ..geometry import StackedGeometry
-from ..planar import Bound
-from ..problem import Problem
+from hexdesign.geometry import StackedGeometry
+from hexdesign.model.problem import Problem
+from hexdesign.sets import overlay
+from hexdesign.sets.planar import Bound
 
 __all__ = ["KINDS", "Context", "KindRegion", "kind_module", "label_trajectory"]
 

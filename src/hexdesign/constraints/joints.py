@@ -44,12 +44,12 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
-from .._linalg import matmul
-from ..conics import ConeSections, cone_sections
-from ..geometry import StackedGeometry
-from ..planar import EMPTY, Strips, polygonal, strip_polygons
-from ..problem import JointLimit, Problem
-from . import Context, KindRegion, label_trajectory
+from hexdesign.constraints import Context, KindRegion, label_trajectory
+from hexdesign.geometry import StackedGeometry
+from hexdesign.model.problem import JointLimit, Problem
+from hexdesign.sets.conics import ConeSections, cone_sections
+from hexdesign.sets.linalg import matmul
+from hexdesign.sets.planar import EMPTY, Strips, polygonal, strip_polygons
 
 __all__ = [
     "FEATURE",

@@ -31,8 +31,10 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
-from ..geometry import StackedGeometry, row_labels
-from ..planar import (
+from hexdesign.constraints import Context, KindRegion, label_trajectory
+from hexdesign.geometry import StackedGeometry, row_labels
+from hexdesign.model.problem import Problem
+from hexdesign.sets.planar import (
     EMPTY,
     Bound,
     QuadraticSets,
@@ -43,8 +45,6 @@ from ..planar import (
     quadratic_sets,
     strip_polygons,
 )
-from ..problem import Problem
-from . import Context, KindRegion, label_trajectory
 
 __all__ = ["FEATURE", "KIND", "applies", "compute", "leg_sets", "max_ellipse_boxes"]
 

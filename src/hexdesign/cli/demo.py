@@ -1,0 +1,65 @@
+"""``hexdesign demo``: run on a built-in example, no file needed."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from hexdesign.cli.common import (
+    DEMO_EXAMPLE,
+    EXIT_OK,
+    UsageError,
+)
+from hexdesign.cli.region import print_summary, write_region_outputs
+
+if TYPE_CHECKING:  # pragma: no cover
+    pass
+
+__all__ = ["register"]
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``demo`` subcommand."""
+    d = subparsers.add_parser("demo", help="run on a built-in example, no file needed")
+    d.add_argument(
+        "--out",
+        default="hexdesign-demo",
+        metavar="DIR",
+        help="where to write (default ./hexdesign-demo)",
+    )
+    d.add_argument("--example", default=DEMO_EXAMPLE, help="built-in example name (see 'examples')")
+    d.set_defaults(handler=_cmd_demo)
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    from hexdesign.model.loading import example_names, example_problem
+
+    if args.example not in example_names():
+        raise UsageError(
+            f"--example: unknown example {args.example!r}; expected one of {example_names()}"
+        )
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out}: exists and is not a directory")
+    from hexdesign.regions import allowable_region
+
+    problem = example_problem(args.example)
+    regions = allowable_region(problem)
+    out.mkdir(parents=True, exist_ok=True)
+    geojson, plot = out / "regions.geojson", out / "regions.png"
+    write_region_outputs(regions, str(geojson), str(plot))
+    print_summary(regions, sys.stdout)
+    if regions:
+        from hexdesign.design.choice import best_design
+
+        choice = best_design(problem)
+        if choice.found:
+            state = "verified by check" if choice.verified else "FAILED the check (a bug)"
+            print(
+                f"design to build: R1 = {choice.R1:.4g}, r1 = {choice.r1:.4g}, tolerance "
+                f"{choice.tolerance:.3g} (every design that close is valid); {state}"
+            )
+    print(f"wrote {geojson} and {plot}")
+    return EXIT_OK

@@ -1,0 +1,873 @@
+"""Links with thickness: a certified quadtree on the clearance ``G(x) = min_lambda D``.
+
+See the section "Links with thickness" of :mod:`hexdesign.constraints.interference`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+
+from hexdesign.constraints import Context
+from hexdesign.constraints.interference.common import (
+    CHUNK,
+    FIRST_CELLS,
+    MAX_LEVEL,
+    PASS_FRACTION,
+    THICK_RELATIVE_TOLERANCE,
+    BoolArray,
+    FloatArray,
+    IntArray,
+    ObjectArray,
+    Pair,
+    Segments,
+    clip_polygons,
+    det3,
+    dot3,
+    polygons_from,
+    rect_coords,
+)
+from hexdesign.constraints.interference.exact import normalise_planes
+from hexdesign.geometry import base_directions, platform_directions
+from hexdesign.model.problem import JOINT_FRACTION, Problem
+from hexdesign.sets import overlay
+from hexdesign.sets.planar import EMPTY, polygonal
+
+# --------------------------------------------------------------------------- thick links
+
+
+@dataclass(frozen=True)
+class _Variants:
+    """The link pairs whose clearance is measured, with the parameter ranges of each link."""
+
+    pair: IntArray  # index into the pair list
+    i: IntArray
+    j: IntArray
+    s0: FloatArray
+    s1: FloatArray
+    t0: FloatArray
+    t1: FloatArray
+    kappa: FloatArray  # bound on |L|_F^2, see the module docstring
+
+
+def _variants(problem: Problem, plist: tuple[Pair, ...]) -> _Variants:
+    a = base_directions(problem)
+    b = platform_directions(problem)
+    rows = []
+    f = JOINT_FRACTION
+    for k, p in enumerate(plist):
+        if p.shared == "both":
+            continue
+        if p.shared == "base":
+            ranges = [(f, 1.0, 0.0, 1.0), (0.0, 1.0, f, 1.0)]
+        elif p.shared == "platform":
+            ranges = [(0.0, 1.0 - f, 0.0, 1.0), (0.0, 1.0, 0.0, 1.0 - f)]
+        else:
+            ranges = [(0.0, 1.0, 0.0, 1.0)]
+        kappa = max(
+            float(np.sum((a[p.i] - a[p.j]) ** 2)), float(np.sum((b[p.i] - b[p.j]) ** 2)), 2.0
+        )
+        for r in ranges:
+            rows.append((k, p.i, p.j, *r, kappa))
+    arr = np.asarray(rows, float).reshape(-1, 8)
+    return _Variants(
+        arr[:, 0].astype(np.intp),
+        arr[:, 1].astype(np.intp),
+        arr[:, 2].astype(np.intp),
+        arr[:, 3],
+        arr[:, 4],
+        arr[:, 5],
+        arr[:, 6],
+        arr[:, 7],
+    )
+
+
+def _static_closest(
+    P0: FloatArray, d1: FloatArray, Q0: FloatArray, d2: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Closest parameters ``(s, t)`` in [0, 1]^2 of ``P0 + s d1`` and ``Q0 + t d2`` (Ericson)."""
+    r = P0 - Q0
+    a, e = dot3(d1, d1), dot3(d2, d2)
+    b, c, f = dot3(d1, d2), dot3(d1, r), dot3(d2, r)
+    denom = a * e - b * b
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(denom > 1e-13 * a * e, np.clip((b * f - c * e) / denom, 0.0, 1.0), 0.0)
+        t = np.where(e > 0.0, (b * s + f) / e, 0.0)
+        s_low = np.where(a > 0.0, np.clip(-c / a, 0.0, 1.0), 0.0)
+        s_high = np.where(a > 0.0, np.clip((b - c) / a, 0.0, 1.0), 0.0)
+    s = np.where(t < 0.0, s_low, np.where(t > 1.0, s_high, s))
+    t = np.clip(t, 0.0, 1.0)
+    return np.nan_to_num(s), np.nan_to_num(t)
+
+
+def _min_over_lambda(
+    f0: FloatArray,
+    ui0: FloatArray,
+    uj0: FloatArray,
+    g: FloatArray,
+    s0: FloatArray,
+    s1: FloatArray,
+    t0: FloatArray,
+    t1: FloatArray,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """``min |f0 + s u_i - t u_j|^2`` over ``s in [s0, s1], t in [t0, t1], lambda in [0, 1]``.
+
+    ``u_i = ui0 + lambda g``, ``u_j = uj0 + lambda g``; arrays (n, 3) and (n,). Returns the
+    squared distance and the minimising ``(s, t, lambda)``, each (n,), by enumerating the
+    faces of the box (module docstring); every candidate is an actual configuration,
+    evaluated through the Gram matrix of ``(f0, ui0, uj0, g)``.
+    """
+    ff, fu, fv, fg = dot3(f0, f0), dot3(f0, ui0), dot3(f0, uj0), dot3(f0, g)
+    uu, uv, ug = dot3(ui0, ui0), dot3(ui0, uj0), dot3(ui0, g)
+    vv, vg, gg = dot3(uj0, uj0), dot3(uj0, g), dot3(g, g)
+    best = np.full(len(f0), np.inf)
+    bs, bt, bl = np.zeros(len(f0)), np.zeros(len(f0)), np.zeros(len(f0))
+
+    def candidate(s: FloatArray, t: FloatArray, lam: FloatArray) -> None:
+        nonlocal best, bs, bt, bl
+        s = np.clip(s, s0, s1)
+        t = np.clip(t, t0, t1)
+        lam = np.clip(lam, 0.0, 1.0)
+        w = lam * (s - t)
+        val = (
+            ff + s * s * uu + t * t * vv + w * w * gg
+            + 2.0 * (s * fu - t * fv + w * fg - s * t * uv + s * w * ug - t * w * vg)
+        )  # fmt: skip
+        better = val < best
+        best = np.where(better, val, best)
+        bs = np.where(better, s, bs)
+        bt = np.where(better, t, bt)
+        bl = np.where(better, lam, bl)
+
+    def safe(
+        num: FloatArray, den: FloatArray, ok: BoolArray, fallback: FloatArray | float
+    ) -> FloatArray:
+        return np.where(ok, num / np.where(ok, den, 1.0), fallback)
+
+    zero = np.zeros(len(f0))
+    # lambda = 0 and 1: the static segment-segment distance (Ericson's clamping).
+    for lam in (0.0, 1.0):
+        aa = uu + 2 * lam * ug + lam * lam * gg  # |u_i|^2
+        cc = vv + 2 * lam * vg + lam * lam * gg  # |u_j|^2
+        bb = uv + lam * (ug + vg) + lam * lam * gg  # u_i . u_j
+        fi, fj = fu + lam * fg, fv + lam * fg  # f0 . u_i, f0 . u_j
+        ds, dt = s1 - s0, t1 - t0
+        # P(s') = r + s' ds u_i, Q(t') = t' dt u_j with r = f0 + s0 u_i - t0 u_j.
+        a = ds * ds * aa
+        e = dt * dt * cc
+        b = ds * dt * bb
+        c = ds * (fi + s0 * aa - t0 * bb)  # d1 . r
+        f = dt * (fj + s0 * bb - t0 * cc)  # d2 . r
+        denom = a * e - b * b
+        sp = np.clip(safe(b * f - c * e, denom, denom > 1e-13 * a * e, 0.0), 0.0, 1.0)
+        tp = safe(b * sp + f, e, e > 0.0, 0.0)
+        s_low = np.clip(safe(-c, a, a > 0.0, 0.0), 0.0, 1.0)
+        s_high = np.clip(safe(b - c, a, a > 0.0, 0.0), 0.0, 1.0)
+        sp = np.where(tp < 0.0, s_low, np.where(tp > 1.0, s_high, sp))
+        tp = np.clip(tp, 0.0, 1.0)
+        candidate(s0 + sp * ds, t0 + tp * dt, zero + lam)
+    # Both ends fixed: a quadratic in lambda.
+    for s in (s0, s1):
+        for t in (t0, t1):
+            w = s - t
+            Fg = fg + s * ug - t * vg
+            candidate(s, t, safe(-Fg, w * gg, w * w * gg > 0.0, 0.0))
+    # One end fixed: a convex quadratic in (the other parameter, (s - t) lambda).
+    for sb in (s0, s1):  # e1 = -u_j0, F = f0 + sb u_i0
+        a11, a12 = vv, -vg
+        r1, r2 = fv + sb * uv, -(fg + sb * ug)
+        det = a11 * gg - a12 * a12
+        ok = det > 1e-13 * a11 * gg
+        t = np.clip(safe(r1 * gg - a12 * r2, det, ok, 0.0), t0, t1)
+        mu = safe(a11 * r2 - a12 * r1, det, ok, 0.0)
+        candidate(sb, t, safe(mu, sb - t, sb != t, 0.0))
+    for tb in (t0, t1):  # e1 = u_i0, F = f0 - tb u_j0
+        a11, a12 = uu, ug
+        r1, r2 = -(fu - tb * uv), -(fg - tb * vg)
+        det = a11 * gg - a12 * a12
+        ok = det > 1e-13 * a11 * gg
+        s = np.clip(safe(r1 * gg - a12 * r2, det, ok, 0.0), s0, s1)
+        mu = safe(a11 * r2 - a12 * r1, det, ok, 0.0)
+        candidate(s, tb, safe(mu, s - tb, s != tb, 0.0))
+    # Interior: the lines' closest points at the critical lambdas of their distance.
+    nu0 = det3(f0, ui0, uj0)
+    nu1 = det3(f0, g, uj0 - ui0)
+    q0 = uu * vv - uv * uv
+    q1 = ug * (vv - uv) - (uv - uu) * vg
+    q2 = gg * (vv - 2 * uv + uu) - (vg - ug) ** 2
+    den_b = nu1 * q1 - nu0 * q2
+    for lam_star in (
+        safe(-nu0, nu1, nu1 != 0.0, 0.0),
+        safe(nu0 * q1 - nu1 * q0, den_b, den_b != 0.0, 0.0),
+    ):
+        lam_c = np.clip(lam_star, 0.0, 1.0)
+        a = uu + 2 * lam_c * ug + lam_c * lam_c * gg
+        c = vv + 2 * lam_c * vg + lam_c * lam_c * gg
+        b = uv + lam_c * (ug + vg) + lam_c * lam_c * gg
+        d1, d2 = fu + lam_c * fg, fv + lam_c * fg
+        den = a * c - b * b
+        ok = den > 1e-13 * a * c
+        candidate(safe(b * d2 - c * d1, den, ok, s0), safe(a * d2 - b * d1, den, ok, t0), lam_c)
+    # The winner again from the vectors: the Gram form loses digits near contact.
+    f = f0 + bs[:, None] * ui0 - bt[:, None] * uj0 + (bl * (bs - bt))[:, None] * g
+    return dot3(f, f), bs, bt, bl
+
+
+@dataclass(frozen=True)
+class _ThickData:
+    """What the quadtree evaluates: directions per variant and segment."""
+
+    ai: FloatArray  # (V, 3)
+    aj: FloatArray
+    pi: FloatArray  # (V, S, 3)
+    pj: FloatArray
+    M1: FloatArray  # (S, 3)
+    g: FloatArray
+    var: _Variants
+
+    def squared_clearance(
+        self, v: IntArray, s: IntArray, R1: FloatArray, r1: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """``G2`` of variant ``v`` on segment ``s`` at designs ``(R1, r1)``; and its minimiser (n, 3)."""
+        n = len(v)
+        if n > CHUNK:  # cache-sized pieces: the arithmetic is memory bound
+            D2 = np.empty(n)
+            cfg = np.empty((n, 3))
+            for k in range(0, n, CHUNK):
+                part = slice(k, k + CHUNK)
+                D2[part], cfg[part] = self.squared_clearance(v[part], s[part], R1[part], r1[part])
+            return D2, cfg
+        ai, aj = self.ai[v], self.aj[v]
+        pi, pj = self.pi[v, s], self.pj[v, s]
+        M1, g = self.M1[s], self.g[s]
+        f0 = R1[:, None] * (ai - aj)
+        ui0 = M1 + r1[:, None] * pi - R1[:, None] * ai
+        uj0 = M1 + r1[:, None] * pj - R1[:, None] * aj
+        var = self.var
+        D2, ss, tt, lam = _min_over_lambda(
+            f0, ui0, uj0, g, var.s0[v], var.s1[v], var.t0[v], var.t1[v]
+        )
+        return D2, np.stack([ss, tt, lam], axis=-1)
+
+    def configuration_map(
+        self, v: IntArray, s: IntArray, cfg: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """``f(s, t, lambda; x) = L x + m`` for configurations (n, 3): ``L`` (n, 3, 2), ``m`` (n, 3)."""
+        ss, tt, lam = cfg[:, 0, None], cfg[:, 1, None], cfg[:, 2, None]
+        col1 = (1.0 - ss) * self.ai[v] - (1.0 - tt) * self.aj[v]
+        col2 = ss * self.pi[v, s] - tt * self.pj[v, s]
+        m = (ss - tt) * (self.M1[s] + lam * self.g[s])
+        return np.stack([col1, col2], axis=-1), m
+
+
+def clearance_tolerance(eps: float, window: tuple[float, float, float, float]) -> float:
+    """The clearance tolerance ``tau`` of thick links, in length units.
+
+    ``max(eps, THICK_RELATIVE_TOLERANCE * size)`` with ``size`` the window's larger side:
+    a design classified wrongly by the thick-link polygons has a clearance within
+    ``tau`` of the link diameter.
+
+    >>> round(clearance_tolerance(1e-5, (0.0, 0.0, 60.0, 50.0)), 12)
+    0.006
+    """
+    size = max(window[2] - window[0], window[3] - window[1])
+    return max(float(eps), THICK_RELATIVE_TOLERANCE * size)
+
+
+def _project_to_triangle(p: FloatArray, A: FloatArray, B: FloatArray, C: FloatArray) -> FloatArray:
+    """The nearest point of triangle ABC to each point ``p`` (all (n, 2))."""
+
+    def on_edge(P: FloatArray, Q: FloatArray) -> FloatArray:
+        d = Q - P
+        t = np.clip(np.sum((p - P) * d, axis=1) / np.sum(d * d, axis=1), 0.0, 1.0)
+        return P + t[:, None] * d
+
+    def side(P: FloatArray, Q: FloatArray) -> FloatArray:
+        return (Q[:, 0] - P[:, 0]) * (p[:, 1] - P[:, 1]) - (Q[:, 1] - P[:, 1]) * (p[:, 0] - P[:, 0])
+
+    s1, s2, s3 = side(A, B), side(B, C), side(C, A)
+    inside = ((s1 >= 0) & (s2 >= 0) & (s3 >= 0)) | ((s1 <= 0) & (s2 <= 0) & (s3 <= 0))
+    cands = np.stack([on_edge(A, B), on_edge(B, C), on_edge(C, A)])
+    dist = np.sum((cands - p[None]) ** 2, axis=-1)
+    best = cands[np.argmin(dist, axis=0), np.arange(len(p))]
+    return np.where(inside[:, None], p, best)
+
+
+def _max_concave_on_triangle(
+    H: FloatArray, b: FloatArray, c: FloatArray, P: FloatArray
+) -> FloatArray:
+    """``max u^T H u + b . u + c`` over the triangle ``P`` (n, 3, 2), for ``H`` (n, 2, 2) ``<= 0``."""
+
+    def phi(u: FloatArray) -> FloatArray:
+        return np.einsum("ni,nij,nj->n", u, H, u) + np.sum(b * u, axis=1) + c
+
+    best = np.max(np.stack([phi(P[:, k]) for k in range(3)]), axis=0)
+    for k in range(3):
+        A, B = P[:, k], P[:, (k + 1) % 3]
+        d = B - A
+        a2 = np.einsum("ni,nij,nj->n", d, H, d)
+        a1 = 2.0 * np.einsum("ni,nij,nj->n", A, H, d) + np.sum(b * d, axis=1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tau = np.where(a2 < 0.0, np.clip(-a1 / (2.0 * a2), 0.0, 1.0), 0.0)
+        best = np.maximum(best, phi(A + tau[:, None] * d))
+    # Interior critical point, where -H is positive definite.
+    det = H[:, 0, 0] * H[:, 1, 1] - H[:, 0, 1] * H[:, 1, 0]
+    pd = (H[:, 0, 0] < 0.0) & (det > 1e-300)
+    if pd.any():
+        inv = (
+            np.stack(
+                [np.stack([H[:, 1, 1], -H[:, 0, 1]], -1), np.stack([-H[:, 1, 0], H[:, 0, 0]], -1)],
+                axis=1,
+            )
+            / np.where(pd, det, 1.0)[:, None, None]
+        )
+        u = -0.5 * np.einsum("nij,nj->ni", inv, b)
+        inside = np.all(np.isclose(_project_to_triangle(u, P[:, 0], P[:, 1], P[:, 2]), u), axis=1)
+        best = np.where(pd & inside, np.maximum(best, phi(u)), best)
+    return best
+
+
+def _unique_rows(keys: IntArray) -> tuple[IntArray, IntArray]:
+    """``np.unique(keys, axis=0, return_inverse=True)`` for non-negative integer rows, faster."""
+    span = keys.max(axis=0).astype(float) + 1.0
+    if float(np.prod(span)) < 2.0**62:
+        mult = np.cumprod(np.concatenate([[1], span[:0:-1].astype(np.int64)]))[::-1]
+        code = keys.astype(np.int64) @ mult
+        _, first, inverse = np.unique(code, return_index=True, return_inverse=True)
+        return keys[first], inverse.reshape(-1)
+    uniq, inverse = np.unique(keys, axis=0, return_inverse=True)
+    return uniq, inverse.reshape(-1)
+
+
+# Corners of a unit cell, counter-clockwise from (0, 0); its two triangles.
+_CORNERS = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], np.intp)
+_TRIANGLES = ((0, 1, 2), (0, 2, 3))
+
+
+def _planes_through(P: FloatArray, v: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """``v = alpha + beta . u`` through three points ``P`` (n, 3, 2) with values ``v`` (n, 3)."""
+    M = np.stack([P[:, 1] - P[:, 0], P[:, 2] - P[:, 0]], axis=1)
+    rhs = np.stack([v[:, 1] - v[:, 0], v[:, 2] - v[:, 0]], axis=1)
+    beta = np.asarray(np.linalg.solve(M, rhs[..., None])[..., 0], dtype=float)
+    alpha = np.asarray(v[:, 0] - np.sum(beta * P[:, 0], axis=1), dtype=float)
+    return alpha, beta
+
+
+def _cell_lower_bound(D2: FloatArray, kappa: FloatArray, h: FloatArray) -> FloatArray:
+    """A lower bound of ``G2`` over each cell from its corner values (n, 4): concavity and Lipschitz."""
+    local = (_CORNERS[None].astype(float) - 0.5) * h[:, None, None]  # (n, 4, 2)
+    out = np.full(len(D2), np.inf)
+    for tri in _TRIANGLES:
+        P = local[:, list(tri)]
+        alpha, beta = _planes_through(P, D2[:, list(tri)])
+        star = -beta / (2.0 * kappa[:, None])
+        u = _project_to_triangle(star, P[:, 0], P[:, 1], P[:, 2])
+        val = alpha + np.sum(beta * u, axis=1) + kappa * np.sum(u * u, axis=1) - 0.5 * kappa * h**2
+        out = np.minimum(out, val)
+    lip = np.sqrt(np.maximum(D2.min(axis=1), 0.0)) - np.sqrt(kappa) * h / math.sqrt(2.0)
+    return np.maximum(out, np.where(lip > 0.0, lip * lip, 0.0))
+
+
+@dataclass(frozen=True)
+class _Final:
+    """Undecided cells kept at their own level (near kinks): what their polygons need."""
+
+    variant: IntArray  # (n,)
+    rect: FloatArray  # (n, 4)
+    lower: FloatArray  # (n, 2, 4): per triangle, alpha, beta (2), kappa of the lower bound
+    upper: FloatArray  # (n, 2, 3): per triangle, the upper bound's values at its corners
+    h: FloatArray  # (n,)
+
+
+def _cat_final(parts: list[_Final]) -> _Final:
+    if not parts:
+        return _Final(
+            np.zeros(0, np.intp),
+            np.zeros((0, 4)),
+            np.zeros((0, 2, 4)),
+            np.zeros((0, 2, 3)),
+            np.zeros(0),
+        )
+    return _Final(
+        *(
+            np.concatenate([getattr(p, f) for p in parts])
+            for f in ("variant", "rect", "lower", "upper", "h")
+        )
+    )
+
+
+@dataclass(frozen=True)
+class _Leaves:
+    """The quadtree's result, every variant at once (see :func:`_quadtree`)."""
+
+    band_level: int
+    forbidden: IntArray  # (n, 4): variant, level, ix, iy of forbidden cells at levels <= band_level
+    allowed: IntArray  # (n, 4): the same for allowed cells
+    band: IntArray  # (n, 3): variant, ix, iy of the band cells (level band_level)
+    band_values: FloatArray  # (n, 4): the clipped squared clearance H at their corners
+    band_error: FloatArray  # (V,): per variant, the largest max_T (UB - LB) over band cells
+    kink: IntArray  # (n, 3): variant, ix, iy of the cells (at band_level) refined further
+    kink_forbidden: tuple[IntArray, FloatArray]  # variant, rect of forbidden cells inside them
+    kink_final: _Final
+    error: float  # a posteriori: the largest clearance error, in length units
+
+
+def _quadtree(
+    data: _ThickData,
+    d: float,
+    window: tuple[float, float, float, float],
+    tau: float,
+    segs: IntArray,
+) -> _Leaves:
+    """Classify the design plane for every variant of ``data``.
+
+    Cells are refined level by level; a cell is forbidden when the upper bound of ``G2``
+    over it is below ``d^2``, allowed when the lower bound is at least ``d^2``. Undecided
+    cells are all refined to one *band level*, the first at which 97% of them meet the
+    second-order criterion ``max (UB - LB) + kappa h^2 / 2 <= tau d``; there the boundary
+    is drawn from the corner values (consistent between neighbours, so that the pieces
+    form a coverage), and the few cells that miss the criterion (near kinks of ``G``) go
+    on alone until they meet it or reach the deepest level.
+    """
+    var = data.var
+    V = len(var.pair)
+    xmin, ymin, xmax, ymax = window
+    h0 = max(xmax - xmin, ymax - ymin) / FIRST_CELLS
+    nx = max(1, math.ceil((xmax - xmin) / h0 - 1e-9))
+    ny = max(1, math.ceil((ymax - ymin) / h0 - 1e-9))
+    d2 = d * d
+    K = np.sqrt(var.kappa)
+    # Below this size the first-order (Lipschitz) error alone is at most tau.
+    h_min = tau / (4.0 * float(K.max(initial=2.0)))
+    max_level = min(MAX_LEVEL, max(0, math.ceil(math.log2(max(h0 / h_min, 1.0)))))
+
+    gx, gy = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
+    cell_v = np.repeat(np.arange(V), nx * ny)
+    cell_x = np.tile(gx.ravel(), V)
+    cell_y = np.tile(gy.ravel(), V)
+    cs_cell = np.repeat(np.arange(len(cell_v)), len(segs))
+    cs_seg = np.tile(segs, len(cell_v))
+
+    forb: list[IntArray] = []
+    allow: list[IntArray] = []
+    kink_fv: list[IntArray] = []
+    kink_fr: list[FloatArray] = []
+    finals: list[_Final] = []
+    band = np.zeros((0, 3), np.intp)
+    band_values = np.zeros((0, 4))
+    band_error = np.zeros(V)
+    kink = np.zeros((0, 3), np.intp)
+    band_level = -1
+    worst = 0.0
+    level = 0
+    for level in range(max_level + 1):
+        n_cells = len(cell_v)
+        if n_cells == 0:
+            break
+        h = h0 / 2**level
+        in_kink = band_level >= 0
+        # Every (variant, segment, corner) once.
+        vx = (cell_x[cs_cell, None] + _CORNERS[None, :, 0]).ravel()
+        vy = (cell_y[cs_cell, None] + _CORNERS[None, :, 1]).ravel()
+        cv = np.repeat(cell_v[cs_cell], 4)
+        uniq, inverse = _unique_rows(np.stack([cv, np.repeat(cs_seg, 4), vx, vy], axis=1))
+        D2u, cfgu = data.squared_clearance(
+            uniq[:, 0], uniq[:, 1], xmin + uniq[:, 2] * h, ymin + uniq[:, 3] * h
+        )
+        D2 = D2u[inverse]  # (n_cs * 4,)
+        # One value per grid vertex, the least over every segment evaluated there, with
+        # its configuration. A segment below d2 at a vertex is active in every cell around
+        # it, so neighbours agree wherever it matters; a value below a cell's own is still
+        # a valid corner value for its lower bound, and any configuration an upper bound.
+        vuniq, vinv = _unique_rows(np.stack([cv, vx, vy], axis=1))
+        vmin = np.full(len(vuniq), np.inf)
+        np.minimum.at(vmin, vinv, D2)
+        varg = np.zeros(len(vuniq), np.intp)
+        at_min = np.flatnonzero(D2 <= vmin[vinv])
+        varg[vinv[at_min]] = inverse[at_min]
+        first = np.zeros(n_cells, np.intp)
+        first[cs_cell[::-1]] = np.arange(len(cs_cell))[::-1]
+        corner_vertex = vinv.reshape(-1, 4)[first]  # (n_cells, 4)
+        H = vmin[corner_vertex]
+        corner_eval = varg[corner_vertex]  # index into uniq
+        kap = var.kappa[cell_v]
+        cell_lb = _cell_lower_bound(H, kap, np.full(n_cells, h))
+        corner_xy = np.stack(
+            [
+                xmin + (cell_x[:, None] + _CORNERS[None, :, 0]) * h,
+                ymin + (cell_y[:, None] + _CORNERS[None, :, 1]) * h,
+            ],
+            axis=-1,
+        )  # (n_cells, 4, 2)
+        cell_ub = np.full(n_cells, np.inf)
+        Ls, ms = [], []
+        for k in range(4):
+            e = corner_eval[:, k]
+            L, m = data.configuration_map(uniq[e, 0], uniq[e, 1], cfgu[e])
+            f = np.einsum("nij,ncj->nci", L, corner_xy) + m[:, None, :]
+            cell_ub = np.minimum(cell_ub, np.sum(f * f, axis=-1).max(axis=1))
+            Ls.append(L)
+            ms.append(m)
+        forbidden = cell_ub < d2
+        allowed = cell_lb >= d2
+        undecided = ~forbidden & ~allowed
+        rect = np.stack(
+            [
+                xmin + cell_x * h,
+                ymin + cell_y * h,
+                xmin + (cell_x + 1) * h,
+                ymin + (cell_y + 1) * h,
+            ],
+            axis=1,
+        )
+        ids = np.stack([cell_v, np.full(n_cells, level), cell_x, cell_y], axis=1)
+        if in_kink:
+            kink_fv.append(cell_v[forbidden])
+            kink_fr.append(rect[forbidden])
+        else:
+            forb.append(ids[forbidden])
+            allow.append(ids[allowed])
+        split = np.zeros(n_cells, bool)
+        und = np.flatnonzero(undecided)
+        last = level == max_level
+        # The criterion needs kappa h^2 / 2 <= tau d: no use trying before.
+        if len(und) and (last or in_kink or 0.5 * float(var.kappa.min()) * h * h <= tau * d):
+            err, lower, upper = _second_order(
+                H[und], [L[und] for L in Ls], [m[und] for m in ms], rect[und], kap[und], h
+            )
+            kap_u = kap[und]
+            total = err + 0.5 * kap_u * h * h
+            passes = total <= tau * d
+            if not in_kink:
+                if passes.mean() >= PASS_FRACTION or last:
+                    band_level = level
+                    good, bad = und[passes], und[~passes]
+                    band = np.stack([cell_v[good], cell_x[good], cell_y[good]], axis=1)
+                    band_values = H[good]
+                    np.maximum.at(band_error, cell_v[good], err[passes])
+                    if len(good):
+                        worst = max(worst, float(total[passes].max()) / d)
+                    kink = np.stack([cell_v[bad], cell_x[bad], cell_y[bad]], axis=1)
+                    if last and len(bad):
+                        sel = ~passes
+                        finals.append(
+                            _Final(
+                                cell_v[bad], rect[bad], lower[sel], upper[sel], np.full(len(bad), h)
+                            )
+                        )
+                        worst = max(worst, float(total[sel].max()) / d)
+                    elif len(bad):
+                        split[bad] = True
+                else:
+                    split[und] = True
+            else:
+                final = passes | last
+                if final.any():
+                    f_idx = und[final]
+                    finals.append(
+                        _Final(
+                            cell_v[f_idx],
+                            rect[f_idx],
+                            lower[final],
+                            upper[final],
+                            np.full(len(f_idx), h),
+                        )
+                    )
+                    worst = max(worst, float(total[final].max()) / d)
+                split[und[~final]] = True
+        elif len(und):
+            split[und] = True
+        if not split.any():
+            break
+        # Children keep the segments that may bring the clearance below d in the cell.
+        sp_cs = np.flatnonzero(split[cs_cell])
+        lb_cs = _cell_lower_bound(
+            D2.reshape(-1, 4)[sp_cs], var.kappa[cell_v[cs_cell[sp_cs]]], np.full(len(sp_cs), h)
+        )
+        par_cs = sp_cs[lb_cs < d2]
+        new_id = np.full(n_cells, -1, np.intp)
+        parents = np.flatnonzero(split)
+        new_id[parents] = np.arange(len(parents))
+        cell_v = np.repeat(cell_v[parents], 4)
+        cell_x = (2 * cell_x[parents, None] + _CORNERS[None, :, 0]).ravel()
+        cell_y = (2 * cell_y[parents, None] + _CORNERS[None, :, 1]).ravel()
+        cs_cell = (4 * new_id[cs_cell[par_cs], None] + np.arange(4)[None]).ravel()
+        cs_seg = np.repeat(cs_seg[par_cs], 4)
+        has = np.zeros(len(cell_v), bool)
+        has[cs_cell] = True
+        if not has.all():  # children without a segment left are allowed
+            if band_level < 0:
+                allow.append(
+                    np.stack(
+                        [
+                            cell_v[~has],
+                            np.full(int((~has).sum()), level + 1),
+                            cell_x[~has],
+                            cell_y[~has],
+                        ],
+                        axis=1,
+                    )
+                )
+            remap = np.full(len(cell_v), -1, np.intp)
+            remap[has] = np.arange(int(has.sum()))
+            cs_cell = remap[cs_cell]
+            cell_v, cell_x, cell_y = cell_v[has], cell_x[has], cell_y[has]
+    if band_level < 0:
+        band_level = level
+
+    def cat(parts: list[IntArray], width: int) -> IntArray:
+        return np.concatenate(parts) if parts else np.zeros((0, width), np.intp)
+
+    return _Leaves(
+        band_level,
+        cat(forb, 4),
+        cat(allow, 4),
+        band,
+        band_values,
+        band_error,
+        kink,
+        (
+            np.concatenate(kink_fv) if kink_fv else np.zeros(0, np.intp),
+            np.concatenate(kink_fr) if kink_fr else np.zeros((0, 4)),
+        ),
+        _cat_final(finals),
+        worst,
+    )
+
+
+def _second_order(
+    H: FloatArray,
+    Ls: list[FloatArray],
+    ms: list[FloatArray],
+    rect: FloatArray,
+    kappa: FloatArray,
+    h: float,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Pointwise bounds on undecided cells, from their corner values ``H`` (n, 4).
+
+    On each triangle ``T`` of a cell: ``LB(x) = alpha + beta . u + kappa |u|^2 - kappa h^2 / 2``
+    (``u`` from the cell's centre) and ``UB(x) = |L x + m|^2`` for the configuration of its
+    corner of least value (``Ls``, ``ms``: per corner). Returns ``max_T (UB - LB)`` (n,), the
+    lower-bound data (n, 2, 4) and the upper bound's corner values (n, 2, 3).
+    """
+    n = len(H)
+    centre = np.stack([(rect[:, 0] + rect[:, 2]) / 2, (rect[:, 1] + rect[:, 3]) / 2], axis=1)
+    local = np.broadcast_to((_CORNERS[None].astype(float) - 0.5) * h, (n, 4, 2))
+    err = np.zeros(n)
+    lower = np.zeros((n, 2, 4))
+    upper = np.zeros((n, 2, 3))
+    rows = np.arange(n)
+    for ti, tri in enumerate(_TRIANGLES):
+        P = local[:, list(tri)]
+        alpha, beta = _planes_through(P, H[:, list(tri)])
+        lower[:, ti] = np.concatenate([alpha[:, None], beta, kappa[:, None]], axis=1)
+        pick = np.asarray(tri)[np.argmin(H[:, list(tri)], axis=1)]
+        L = np.stack(Ls, axis=1)[rows, pick]
+        m = np.stack(ms, axis=1)[rows, pick] + np.einsum(
+            "nij,nj->ni", L, centre
+        )  # local coordinates
+        A = np.einsum("nki,nkj->nij", L, L)
+        bb = 2.0 * np.einsum("nki,nk->ni", L, m)
+        Hm = A - kappa[:, None, None] * np.eye(2)
+        c0 = np.sum(m * m, axis=1) - alpha + 0.5 * kappa * h * h
+        gap = _max_concave_on_triangle(Hm, bb - beta, c0, P)
+        f = np.einsum("nij,ncj->nci", L, P) + m[:, None, :]
+        upper[:, ti] = np.sum(f * f, axis=-1)
+        err = np.maximum(err, np.maximum(gap, 0.0))
+    return err, lower, upper
+
+
+def _final_polygons(b: _Final, d: float, side: str) -> tuple[IntArray, ObjectArray]:
+    """The forbidden part of each kink cell: from outside (``side="outer"``) or inside."""
+    n = len(b.variant)
+    if n == 0:
+        return np.zeros(0, np.intp), np.zeros(0, dtype=object)
+    d2 = d * d
+    corners = rect_coords(b.rect)  # (n, 4, 2)
+    centre = corners.mean(axis=1)
+    out = []
+    for ti, tri in enumerate(_TRIANGLES):
+        P = corners[:, list(tri)]
+        if side == "outer":
+            # LB < d2 lies inside every tangent half-plane of the convex LB.
+            alpha, beta, kappa = b.lower[:, ti, 0], b.lower[:, ti, 1:3], b.lower[:, ti, 3]
+            pts = np.concatenate(
+                [P, (P + np.roll(P, -1, axis=1)) / 2, P.mean(axis=1, keepdims=True)], axis=1
+            )
+            u = pts - centre[:, None]
+            val = (
+                alpha[:, None]
+                + np.sum(beta[:, None] * u, axis=-1)
+                + kappa[:, None] * np.sum(u * u, axis=-1)
+                - 0.5 * kappa[:, None] * b.h[:, None] ** 2
+            )
+            grad = beta[:, None] + 2.0 * kappa[:, None, None] * u
+            o = d2 - val + np.sum(grad * pts, axis=-1)
+            planes = np.concatenate([-grad, o[..., None]], axis=-1)
+        else:
+            # The chord interpolant of the convex UB is above it: its sublevel set is inside.
+            alpha, beta = _planes_through(P, b.upper[:, ti])
+            planes = np.concatenate([-beta, (d2 - alpha)[:, None]], axis=1)[:, None, :]
+        planes = normalise_planes(planes, float(np.max(np.abs(b.rect), initial=1.0)))
+        coords, count = clip_polygons(P, np.full(n, 3), planes)
+        out.append(polygons_from(coords, count, min_area=0.0))
+    return np.tile(b.variant, 2), np.concatenate(out)
+
+
+def _grid_boxes(
+    cells: IntArray, band_level: int, origin: tuple[float, float], hb: float
+) -> ObjectArray:
+    """Cells ``(variant, level, ix, iy)`` as polygons with a vertex at every band-level grid
+    point of their edges, so that they match the band's pieces exactly."""
+    if len(cells) == 0:
+        return np.zeros(0, dtype=object)
+    m = (2 ** (band_level - cells[:, 1])).astype(np.int64)
+    i0 = cells[:, 2].astype(np.int64) * m
+    j0 = cells[:, 3].astype(np.int64) * m
+    counts = 4 * m
+    idx = np.repeat(np.arange(len(cells)), counts)
+    start = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    k = np.arange(int(counts.sum())) - np.repeat(start, counts)
+    mm = m[idx]
+    side = k // mm
+    t = k % mm
+    ix = i0[idx] + np.select([side == 0, side == 1, side == 2], [t, mm, mm - t], 0)
+    iy = j0[idx] + np.select([side == 0, side == 1, side == 2], [0, t, mm], mm - t)
+    xy = np.stack([origin[0] + ix * hb, origin[1] + iy * hb], axis=1)
+    return np.asarray(shapely.polygons(shapely.linearrings(xy, indices=idx)), dtype=object)
+
+
+def _band_pieces(
+    band: IntArray, values: FloatArray, inclusive: bool, origin: tuple[float, float], hb: float
+) -> tuple[IntArray, ObjectArray]:
+    """Marching triangles: where the linear interpolant of ``values`` (n, 4) at the band
+    cells' corners is negative (``<= 0`` if ``inclusive``), two triangles a cell.
+
+    Edge crossings are computed from the edge's ends in a fixed order, so neighbouring
+    pieces share their vertices exactly.
+    """
+    n = len(band)
+    if n == 0:
+        return np.zeros(0, np.intp), np.zeros(0, dtype=object)
+    ci = band[:, 1, None] + _CORNERS[None, :, 0]
+    cj = band[:, 2, None] + _CORNERS[None, :, 1]
+    polys, owners = [], []
+    for tri in _TRIANGLES:
+        Ii = ci[:, list(tri)]
+        Jj = cj[:, list(tri)]
+        w = values[:, list(tri)]
+        inside = w <= 0.0 if inclusive else w < 0.0
+        pts = []
+        keep = []
+        for k in range(3):
+            a, b = k, (k + 1) % 3
+            pts.append(np.stack([origin[0] + Ii[:, a] * hb, origin[1] + Jj[:, a] * hb], axis=1))
+            keep.append(inside[:, a])
+            # Canonical order of the edge's ends: the smaller (i, j) first.
+            first_a = (Ii[:, a] < Ii[:, b]) | ((Ii[:, a] == Ii[:, b]) & (Jj[:, a] < Jj[:, b]))
+            P_i = np.where(first_a, Ii[:, a], Ii[:, b])
+            P_j = np.where(first_a, Jj[:, a], Jj[:, b])
+            Q_i = np.where(first_a, Ii[:, b], Ii[:, a])
+            Q_j = np.where(first_a, Jj[:, b], Jj[:, a])
+            wp = np.where(first_a, w[:, a], w[:, b])
+            wq = np.where(first_a, w[:, b], w[:, a])
+            crosses = inside[:, a] != inside[:, b]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = np.where(crosses, wp / (wp - wq), 0.0)
+            px, py = origin[0] + P_i * hb, origin[1] + P_j * hb
+            qx, qy = origin[0] + Q_i * hb, origin[1] + Q_j * hb
+            pts.append(np.stack([px + t * (qx - px), py + t * (qy - py)], axis=1))
+            keep.append(crosses)
+        P = np.stack(pts, axis=1)  # (n, 6, 2)
+        M = np.stack(keep, axis=1)
+        count = M.sum(axis=1)
+        order = np.argsort(~M, axis=1, kind="stable")
+        P = np.take_along_axis(P, order[..., None], axis=1)
+        ok = np.flatnonzero(count >= 3)
+        out = np.full(n, EMPTY, dtype=object)
+        if len(ok):
+            c = count[ok]
+            mask = np.arange(6)[None, :] < c[:, None]
+            flat = P[ok][mask]
+            out[ok] = shapely.polygons(
+                shapely.linearrings(flat, indices=np.repeat(np.arange(len(ok)), c))
+            )
+        polys.append(out)
+        owners.append(band[:, 0])
+    return np.concatenate(owners), np.concatenate(polys)
+
+
+def thick_regions(
+    ctx: Context, plist: tuple[Pair, ...], seg: Segments, d: float, segs: IntArray | None = None
+) -> tuple[list[shapely.Geometry], float]:
+    """The forbidden set of every pair for cylinders of diameter ``d``; and the clearance error."""
+    var = _variants(ctx.problem, plist)
+    out: list[shapely.Geometry] = [EMPTY] * len(plist)
+    if len(var.pair) == 0 or len(seg.start) == 0:
+        return out, 0.0
+    a = base_directions(ctx.problem)
+    data = _ThickData(
+        a[var.i], a[var.j], seg.platform[:, var.i].swapaxes(0, 1), seg.platform[:, var.j].swapaxes(0, 1),
+        seg.start, seg.step, var,
+    )  # fmt: skip
+    segs = np.arange(len(seg.start)) if segs is None else segs
+    tau = clearance_tolerance(ctx.eps, ctx.window)
+    leaves = _quadtree(data, d, ctx.window, tau, segs)
+    xmin, ymin, xmax, ymax = ctx.window
+    h0 = max(xmax - xmin, ymax - ymin) / FIRST_CELLS
+    hb = h0 / 2**leaves.band_level
+    origin = (xmin, ymin)
+    d2 = d * d
+    # "plain" is the conservative side: undecided designs count as interfering.
+    conservative = ctx.forbidden_bound != "inner"
+    bv = leaves.band[:, 0]
+    if conservative:
+        boxes = leaves.forbidden
+        values = leaves.band_values - 0.5 * var.kappa[bv, None] * hb * hb - d2
+        pv, pieces = _band_pieces(leaves.band, values, False, origin, hb)
+        fv, fpolys = _final_polygons(leaves.kink_final, d, "outer")
+    else:
+        boxes = leaves.allowed
+        values = d2 - (leaves.band_values + leaves.band_error[bv, None])
+        pv, pieces = _band_pieces(leaves.band, values, True, origin, hb)
+        fv, fpolys = _final_polygons(leaves.kink_final, d, "inner")
+    box_polys = _grid_boxes(boxes, leaves.band_level, origin, hb)
+    kfv, kfr = leaves.kink_forbidden
+    kink_boxes = np.asarray(shapely.box(*kfr.T), dtype=object).reshape(-1)
+    win = ctx.window_polygon
+    # The unions are hexdesign.overlay's: floating, checked, snap-rounded on a failure.
+    scale = overlay.scale_of(ctx.window)
+    for v in range(len(var.pair)):
+        cover = np.concatenate([box_polys[boxes[:, 0] == v], pieces[pv == v]])
+        cover = cover[~shapely.is_empty(cover)]
+        main = shapely.coverage_union_all(cover) if len(cover) else EMPTY
+        extra = np.concatenate([kink_boxes[kfv == v], fpolys[fv == v]])
+        extra = extra[~shapely.is_empty(extra)]
+        if conservative:
+            geom = overlay.union_all([main, *extra], scale=scale) if len(extra) else main
+        else:
+            kinks = leaves.kink[leaves.kink[:, 0] == v]
+            rects = np.stack(
+                [
+                    xmin + kinks[:, 1] * hb,
+                    ymin + kinks[:, 2] * hb,
+                    xmin + (kinks[:, 1] + 1) * hb,
+                    ymin + (kinks[:, 2] + 1) * hb,
+                ],
+                axis=1,
+            )
+            kink_area = (
+                overlay.union_all(np.atleast_1d(shapely.box(*rects.T)), scale=scale)
+                if len(rects)
+                else EMPTY
+            )
+            geom = shapely.difference(shapely.difference(win, main), kink_area)
+            if len(extra):
+                geom = overlay.union_all([geom, *extra], scale=scale)
+        geom = polygonal(shapely.intersection(geom, win))
+        k = int(var.pair[v])
+        out[k] = overlay.union_all([out[k], geom], scale=scale) if not out[k].is_empty else geom
+    return out, leaves.error

@@ -1,0 +1,549 @@
+r"""Performance indices of a design over its required trajectories.
+
+The Jacobian
+------------
+At a pose (centre ``C``, orientation ``R``) with unit leg directions
+``u_i = s_i / rho_i`` (``s_i = C + r_1 R b_i - R_1 a_i``) and moment arms
+``p_i = r_1 R b_i``, the leg rates are ``rho' = J t`` for the platform twist
+``t = (v, omega)`` at ``C`` (base frame), with
+
+.. math:: J = \begin{pmatrix} u_i^T & (p_i \times u_i)^T \end{pmatrix}_{i=1..6}
+          \in \mathbb{R}^{6 \times 6}.
+
+Its rows are the normalised Plücker lines of :mod:`hexdesign.singularity`.
+
+The indices (each a worst case over the trajectories)
+-----------------------------------------------------
+``dexterity``
+    The largest 2-norm condition number ``sigma_max / sigma_min`` of
+    ``J_L = [u_i, (p_i x u_i) / L]``: the rotational part scaled by a
+    characteristic length ``L`` (default ``r1``, so that the moment columns are
+    ``R b_i x u_i``, dimensionless), which makes ``J_L`` the map from
+    ``(v, L omega)``. 1 is isotropic; ``inf`` at a singularity. Minimised.
+``accuracy``
+    For sensor errors ``|d rho_i| <= e_i``, the first-order bound on the platform
+    position error: ``max |J^-1_pos d rho|_2`` over that box, where ``J^-1_pos``
+    is the position block (first three rows) of ``J^-1``. This is the
+    infinity-to-2 norm of ``J^-1_pos diag(e)``, computed **exactly** by
+    enumerating the box's vertices (a convex function is largest at a vertex:
+    2^5 = 32 sign patterns up to sign). ``accuracy_orientation`` is the same for
+    the orientation block (radians). ``accuracy_axis`` is the largest error on one
+    axis, ``max_j sum_i |J^-1_ji| e_i`` (the max row sum: the infinity-to-infinity
+    norm). In length units; minimised (``position`` is the criterion).
+``force``
+    The largest actuator force ``max_i |tau_i|`` that holds a load: the external
+    wrench at ``C`` is ``w = (f + m g, t + (R c) x m g)`` (mass ``m`` at ``c`` in
+    the platform frame, gravity ``g`` and force ``f`` and torque ``t`` in the base
+    frame) and the legs balance it, ``J^T tau = -w``, so ``tau = -J^-T w``
+    (``tau_i > 0`` pushes the platform away from the base). Minimised.
+``velocity``
+    The largest speed at which the platform can follow each required segment, at
+    its constant orientation, with actuator speeds ``|rho'_i| <= v_i``: a
+    translation at speed ``s`` along the unit direction ``d`` asks
+    ``rho'_i = s u_i . d``, so ``s = min_i v_i / |u_i . d|``. Worst (smallest) over
+    the segments' poses; single poses have no direction and are left out.
+    Maximised. (The largest speed in any direction with every actuator at full
+    speed is ``accuracy`` with ``e = v``: the same norm, so not a separate index.)
+
+Worst cases are **sampled**: each segment is evaluated at ``samples`` equally
+spaced lambdas (ends included; a single pose once). They are not certified: a
+worse value between two samples can be missed. :class:`Indices` records the
+number of samples and where each worst case is.
+
+Examples
+--------
+>>> import hexdesign
+>>> problem = hexdesign.example_problem("demo")
+>>> ind = performance(problem, 25.0, 15.0, samples=9)
+>>> ind.dexterity.value > 1.0, ind.sampled, ind.samples
+(True, True, 9)
+>>> ind.velocity.value >= min(ind.actuator_speed)  # the platform is never slower than a leg
+True
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from hexdesign.geometry import base_directions, matrix_from_euler, platform_directions, segments
+from hexdesign.model.problem import Problem
+
+__all__ = [
+    "CRITERIA",
+    "DEFAULT_SAMPLES",
+    "Criterion",
+    "IndexValue",
+    "Indices",
+    "Load",
+    "Poses",
+    "criterion_values",
+    "evaluate",
+    "performance",
+    "poses",
+]
+
+FloatArray = NDArray[np.float64]
+Vec3 = tuple[float, float, float]
+Criterion = Literal["dexterity", "accuracy", "force", "velocity"]
+
+#: Lambdas per segment for the sampled worst cases.
+DEFAULT_SAMPLES = 33
+
+#: Each criterion: ``"min"`` or ``"max"`` (what is better), what it measures.
+CRITERIA: dict[str, tuple[str, str]] = {
+    "dexterity": ("min", "worst condition number of the Jacobian"),
+    "accuracy": ("min", "worst platform position error"),
+    "force": ("min", "largest actuator force"),
+    "velocity": ("max", "smallest top speed along the trajectories"),
+}
+
+# A Jacobian whose singular values spread more than this is singular.
+_SINGULAR_RATIO = 1e-12
+_CHUNK = 1 << 15  # poses x designs per block
+
+
+@dataclass(frozen=True)
+class Load:
+    """What the platform carries, for the ``force`` index.
+
+    Attributes
+    ----------
+    mass
+        Of the load (with the platform, if wanted), in mass units.
+    com
+        Its centre of mass in the platform frame, relative to ``C``.
+    gravity
+        The gravity vector in the base frame (the default is -z, 9.81 units).
+    force, torque
+        An extra external force at ``C`` and torque, base frame.
+    """
+
+    mass: float = 0.0
+    com: Vec3 = (0.0, 0.0, 0.0)
+    gravity: Vec3 = (0.0, 0.0, -9.81)
+    force: Vec3 = (0.0, 0.0, 0.0)
+    torque: Vec3 = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        values = [self.mass, *self.com, *self.gravity, *self.force, *self.torque]
+        if not all(math.isfinite(float(v)) for v in values):
+            raise ValueError(f"load: expected finite numbers, got {self}")
+        if self.mass < 0:
+            raise ValueError(f"load.mass: expected a mass >= 0, got {self.mass}")
+
+    @property
+    def is_zero(self) -> bool:
+        """True when the load exerts no wrench at all."""
+        weight = self.mass * float(np.linalg.norm(self.gravity))
+        return weight == 0.0 and not any(self.force) and not any(self.torque)
+
+    def wrench(self, rotation: FloatArray) -> FloatArray:
+        """The external wrench at ``C``, ``(force, torque)``, base frame, shape (..., 6).
+
+        ``rotation`` is ``base_from_platform``, shape (..., 3, 3).
+        """
+        weight = self.mass * np.asarray(self.gravity, float)
+        arm = rotation @ np.asarray(self.com, float)  # (..., 3)
+        force = np.broadcast_to(weight + np.asarray(self.force, float), arm.shape)
+        torque = np.cross(arm, weight) + np.asarray(self.torque, float)
+        return np.concatenate([force, torque], axis=-1)
+
+
+@dataclass(frozen=True)
+class Poses:
+    """The sampled poses of every trajectory.
+
+    ``P`` poses, ``L`` legs; base frame.
+    """
+
+    centre: FloatArray  # (P, 3)
+    platform: FloatArray  # (P, L, 3) R b_i
+    rotation: FloatArray  # (P, 3, 3)
+    direction: FloatArray  # (P, 3) unit segment direction, 0 for a single pose
+    trajectory: NDArray[np.intp]  # (P,)
+    segment: NDArray[np.intp]  # (P,)
+    lam: FloatArray  # (P,)
+    base: FloatArray  # (L, 3) a_i
+    samples: int
+
+
+def poses(problem: Problem, *, samples: int = DEFAULT_SAMPLES) -> Poses:
+    """Sample every segment at ``samples`` equally spaced lambdas (ends included)."""
+    if samples < 2:
+        raise ValueError(f"samples: expected an integer >= 2, got {samples!r}")
+    n_legs = len(problem.legs)
+    base = base_directions(problem).reshape(n_legs, 3)
+    b = platform_directions(problem).reshape(n_legs, 3)
+    parts: dict[str, list[Any]] = {k: [] for k in ("c", "p", "R", "d", "t", "s", "l")}
+    lams = np.linspace(0.0, 1.0, samples)
+    for t, traj in enumerate(problem.trajectories):
+        rot = matrix_from_euler(problem.euler, traj.orientation)
+        m1, m2 = segments(traj)
+        for k, (start, end) in enumerate(zip(m1, m2, strict=True)):
+            step = end - start
+            norm = float(np.linalg.norm(step))
+            lam = lams if norm > 0 else np.zeros(1)
+            parts["c"].append(start + lam[:, None] * step)
+            parts["p"].append(np.broadcast_to(b @ rot.T, (len(lam), n_legs, 3)))
+            parts["R"].append(np.broadcast_to(rot, (len(lam), 3, 3)))
+            unit = step / norm if norm > 0 else np.zeros(3)
+            parts["d"].append(np.broadcast_to(unit, (len(lam), 3)))
+            parts["t"].append(np.full(len(lam), t, np.intp))
+            parts["s"].append(np.full(len(lam), k, np.intp))
+            parts["l"].append(lam)
+    cat = {k: np.concatenate(v) for k, v in parts.items()}
+    return Poses(
+        cat["c"], cat["p"], cat["R"], cat["d"], cat["t"], cat["s"], cat["l"], base, samples
+    )
+
+
+# --------------------------------------------------------------------------- evaluation
+
+
+def _options(
+    problem: Problem,
+    sensor_error: ArrayLike,
+    actuator_speed: ArrayLike,
+    characteristic_length: float | None,
+) -> tuple[FloatArray, FloatArray]:
+    n_legs = len(problem.legs)
+    if n_legs != 6:
+        from hexdesign.check.singularity import require_six_legs
+
+        require_six_legs(problem, "performance indices")
+    e = np.broadcast_to(np.asarray(sensor_error, float), (n_legs,)).copy()
+    v = np.broadcast_to(np.asarray(actuator_speed, float), (n_legs,)).copy()
+    if not (np.all(np.isfinite(e)) and np.all(e >= 0)):
+        raise ValueError(f"sensor_error: expected numbers >= 0, got {sensor_error!r}")
+    if not (np.all(np.isfinite(v)) and np.all(v > 0)):
+        raise ValueError(f"actuator_speed: expected numbers > 0, got {actuator_speed!r}")
+    if characteristic_length is not None and not (
+        math.isfinite(characteristic_length) and characteristic_length > 0
+    ):
+        raise ValueError(
+            f"characteristic_length: expected a length > 0, got {characteristic_length!r}"
+        )
+    return e, v
+
+
+def evaluate(
+    problem: Problem,
+    designs: ArrayLike,
+    *,
+    load: Load | None = None,
+    sensor_error: ArrayLike = 1.0,
+    actuator_speed: ArrayLike = 1.0,
+    characteristic_length: float | None = None,
+    samples: int = DEFAULT_SAMPLES,
+    pose_set: Poses | None = None,
+    keys: tuple[str, ...] | None = None,
+) -> dict[str, FloatArray]:
+    """Every index at every sampled pose, for ``n`` designs.
+
+    Parameters
+    ----------
+    problem
+        A 6-legged robot and its trajectories.
+    designs
+        Shape (n, 2): rows ``(R1, r1)``.
+    load
+        For ``force``; no load gives forces 0.
+    sensor_error
+        ``e``: the bound on each leg's length error (scalar or one per leg).
+    actuator_speed
+        ``v``: each actuator's top speed (scalar or one per leg).
+    characteristic_length
+        ``L`` for ``dexterity``; default each design's ``r1``.
+    samples
+        Lambdas per segment.
+    pose_set
+        Precomputed :func:`poses` (then ``samples`` is ignored).
+    keys
+        The indices to compute (default all).
+
+    Returns
+    -------
+    dict of str to ndarray (n, P)
+        ``dexterity``, ``accuracy`` (position), ``accuracy_orientation``,
+        ``accuracy_axis``, ``force`` and ``velocity`` (``inf`` at single poses,
+        which have no direction); ``inf`` where the Jacobian is singular
+        (``|det J|`` below 1e-12 of the product of its row norms).
+    """
+    e, v = _options(problem, sensor_error, actuator_speed, characteristic_length)
+    ps = pose_set if pose_set is not None else poses(problem, samples=samples)
+    x = np.asarray(designs, float).reshape(-1, 2)
+    n, P = len(x), len(ps.centre)
+    per = max(1, _CHUNK // max(P, 1))
+    load = load or Load()
+    wrench = load.wrench(ps.rotation)  # (P, 6)
+    signs = np.array(list(itertools.product((1.0, -1.0), repeat=len(e) - 1)))
+    signs = np.concatenate([np.ones((len(signs), 1)), signs], axis=1) * e  # (32, 6)
+    wanted = _KEYS if keys is None else tuple(keys)
+    for key in wanted:
+        if key not in _KEYS:
+            raise ValueError(f"keys: expected names among {_KEYS}, got {key!r}")
+    out = {k: np.empty((n, P)) for k in wanted}
+    for a in range(0, n, per):
+        chunk = x[a : a + per]
+        found = _evaluate_chunk(ps, chunk, wrench, signs, e, v, characteristic_length, wanted)
+        for key, value in found:
+            out[key][a : a + per] = value
+    return out
+
+
+_KEYS = ("dexterity", "accuracy", "accuracy_orientation", "accuracy_axis", "force", "velocity")
+
+
+def _evaluate_chunk(
+    ps: Poses,
+    x: FloatArray,
+    wrench: FloatArray,
+    signs: FloatArray,
+    e: FloatArray,
+    v: FloatArray,
+    length: float | None,
+    keys: tuple[str, ...],
+) -> list[tuple[str, FloatArray]]:
+    R1 = x[:, 0][:, None, None, None]
+    r1 = x[:, 1][:, None, None, None]
+    arm = r1 * ps.platform[None]  # (n, P, L, 3)
+    s = ps.centre[None, :, None, :] + arm - R1 * ps.base[None, None]
+    rho = np.sqrt(np.sum(s * s, axis=-1))  # (n, P, L)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = s / rho[..., None]
+    u = np.where(np.isfinite(u), u, 0.0)
+    out: list[tuple[str, FloatArray]] = []
+    if "velocity" in keys:
+        along = np.abs(np.sum(u * ps.direction[None, :, None, :], axis=-1))  # (n, P, L)
+        with np.errstate(divide="ignore"):
+            speed = np.min(v / along, axis=-1)
+        moving = np.any(ps.direction != 0.0, axis=-1)[None]
+        out.append(("velocity", np.where(moving, speed, np.inf)))
+    moment = np.cross(arm, u)
+    if "dexterity" in keys:
+        # The moment columns divided by L (default r1: exactly R b_i x u_i).
+        if length is None:
+            scaled = np.concatenate([u, np.cross(ps.platform[None], u)], axis=-1)
+            degenerate = (x[:, 1] == 0.0)[:, None]
+        else:
+            scaled = np.concatenate([u, moment / length], axis=-1)
+            degenerate = np.zeros((len(x), 1), bool)
+        sv = np.linalg.svd(scaled, compute_uv=False)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            kappa = sv[..., 0] / sv[..., -1]
+        flat = (sv[..., -1] <= _SINGULAR_RATIO * sv[..., 0]) | degenerate
+        out.append(("dexterity", np.where(flat, np.inf, kappa)))
+    if not {"accuracy", "accuracy_orientation", "accuracy_axis", "force"} & set(keys):
+        return out
+    jac = np.concatenate([u, moment], axis=-1)  # (n, P, 6, 6)
+    # Singular where |det J| is negligible against Hadamard's bound (prod of row norms).
+    hadamard = np.prod(np.sqrt(np.sum(jac * jac, axis=-1)), axis=-1)
+    singular = np.abs(np.linalg.det(jac)) <= _SINGULAR_RATIO * hadamard
+    jinv = np.linalg.inv(np.where(singular[..., None, None], np.eye(6), jac))
+    with np.errstate(invalid="ignore", over="ignore"):
+        if "accuracy" in keys:
+            pos = np.max(np.linalg.norm(jinv[..., :3, :] @ signs.T, axis=-2), axis=-1)
+            out.append(("accuracy", np.where(singular, np.inf, pos)))
+        if "accuracy_orientation" in keys:
+            ori = np.max(np.linalg.norm(jinv[..., 3:, :] @ signs.T, axis=-2), axis=-1)
+            out.append(("accuracy_orientation", np.where(singular, np.inf, ori)))
+        if "accuracy_axis" in keys:
+            axis = np.max(np.abs(jinv[..., :3, :]) @ e, axis=-1)
+            out.append(("accuracy_axis", np.where(singular, np.inf, axis)))
+        if "force" in keys:
+            tau = -np.einsum("npji,pj->npi", jinv, wrench)  # tau = -J^-T w
+            out.append(("force", np.where(singular, np.inf, np.max(np.abs(tau), axis=-1))))
+    return out
+
+
+def criterion_values(
+    problem: Problem,
+    designs: ArrayLike,
+    criterion: str,
+    *,
+    load: Load | None = None,
+    sensor_error: ArrayLike = 1.0,
+    actuator_speed: ArrayLike = 1.0,
+    characteristic_length: float | None = None,
+    samples: int = DEFAULT_SAMPLES,
+    pose_set: Poses | None = None,
+) -> FloatArray:
+    """The worst case of ``criterion`` over the sampled poses, for each design, shape (n,).
+
+    Worst is the largest for the minimised criteria and the smallest for
+    ``velocity``. ``velocity`` is ``inf`` when the problem has no segment of
+    positive length.
+    """
+    if criterion not in CRITERIA:
+        raise ValueError(f"criterion: expected one of {tuple(CRITERIA)}, got {criterion!r}")
+    values = evaluate(
+        problem,
+        designs,
+        load=load,
+        sensor_error=sensor_error,
+        actuator_speed=actuator_speed,
+        characteristic_length=characteristic_length,
+        samples=samples,
+        pose_set=pose_set,
+        keys=(criterion,),
+    )[criterion]
+    if CRITERIA[criterion][0] == "max":
+        return np.asarray(np.min(values, axis=-1))
+    return np.asarray(np.max(values, axis=-1))
+
+
+# --------------------------------------------------------------------------- one design
+
+
+@dataclass(frozen=True)
+class IndexValue:
+    """The worst value of one index and where it is reached."""
+
+    value: float
+    trajectory: int
+    segment: int
+    lam: float
+    point: Vec3
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "value": self.value if math.isfinite(self.value) else None,
+            "trajectory": self.trajectory,
+            "segment": self.segment,
+            "lambda": self.lam,
+            "point": list(self.point),
+        }
+
+
+@dataclass(frozen=True)
+class Indices:
+    """The performance indices of one design, worst cases over sampled trajectories.
+
+    Attributes
+    ----------
+    R1, r1
+        The design.
+    dexterity, accuracy, accuracy_orientation, accuracy_axis, force, velocity
+        See the module notes; each an :class:`IndexValue`. ``velocity`` is None
+        when no trajectory has a segment of positive length.
+    characteristic_length
+        ``L`` used for ``dexterity``.
+    sensor_error, actuator_speed, load
+        The inputs of ``accuracy``, ``velocity`` and ``force``.
+    samples
+        Lambdas per segment; ``sampled`` is True: worst cases are not certified.
+    """
+
+    R1: float
+    r1: float
+    dexterity: IndexValue
+    accuracy: IndexValue
+    accuracy_orientation: IndexValue
+    accuracy_axis: IndexValue
+    force: IndexValue
+    velocity: IndexValue | None
+    characteristic_length: float
+    sensor_error: tuple[float, ...]
+    actuator_speed: tuple[float, ...]
+    load: Load = field(default_factory=Load)
+    samples: int = DEFAULT_SAMPLES
+    sampled: bool = True
+
+    def value(self, criterion: str) -> float:
+        """The value of one criterion (``velocity``: ``inf`` when it is None)."""
+        if criterion not in CRITERIA:
+            raise ValueError(f"criterion: expected one of {tuple(CRITERIA)}, got {criterion!r}")
+        index = getattr(self, criterion)
+        return math.inf if index is None else float(index.value)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready (non-finite values as None)."""
+        out: dict[str, Any] = {"R1": self.R1, "r1": self.r1}
+        for key in _KEYS:
+            index = getattr(self, key)
+            out[key] = None if index is None else index.to_dict()
+        out["units"] = {
+            "dexterity": "1 (condition number)",
+            "accuracy": "length",
+            "accuracy_orientation": "rad",
+            "accuracy_axis": "length",
+            "force": "force (mass x gravity units)",
+            "velocity": "length / time",
+        }
+        out["characteristic_length"] = self.characteristic_length
+        out["sensor_error"] = list(self.sensor_error)
+        out["actuator_speed"] = list(self.actuator_speed)
+        out["load"] = {
+            "mass": self.load.mass,
+            "com": list(self.load.com),
+            "gravity": list(self.load.gravity),
+            "force": list(self.load.force),
+            "torque": list(self.load.torque),
+        }
+        out["sampled"] = self.sampled
+        out["samples"] = self.samples
+        return out
+
+
+def performance(
+    problem: Problem,
+    R1: float,
+    r1: float,
+    *,
+    load: Load | None = None,
+    sensor_error: ArrayLike = 1.0,
+    actuator_speed: ArrayLike = 1.0,
+    characteristic_length: float | None = None,
+    samples: int = DEFAULT_SAMPLES,
+) -> Indices:
+    """Every performance index of one design, worst case over the sampled trajectories.
+
+    Parameters are those of :func:`evaluate`. Returns an :class:`Indices`.
+    """
+    ps = poses(problem, samples=samples)
+    load = load or Load()
+    values = evaluate(
+        problem,
+        [(R1, r1)],
+        load=load,
+        sensor_error=sensor_error,
+        actuator_speed=actuator_speed,
+        characteristic_length=characteristic_length,
+        pose_set=ps,
+    )
+    e, v = _options(problem, sensor_error, actuator_speed, characteristic_length)
+
+    def worst(key: str, largest: bool = True) -> IndexValue:
+        row = values[key][0]
+        j = int(np.argmax(row) if largest else np.argmin(row))
+        point = tuple(float(c) for c in ps.centre[j])
+        return IndexValue(
+            float(row[j]),
+            int(ps.trajectory[j]),
+            int(ps.segment[j]),
+            float(ps.lam[j]),
+            point,  # type: ignore[arg-type]
+        )
+
+    moving = bool(np.any(ps.direction != 0.0))
+    return Indices(
+        R1=float(R1),
+        r1=float(r1),
+        dexterity=worst("dexterity"),
+        accuracy=worst("accuracy"),
+        accuracy_orientation=worst("accuracy_orientation"),
+        accuracy_axis=worst("accuracy_axis"),
+        force=worst("force"),
+        velocity=worst("velocity", largest=False) if moving else None,
+        characteristic_length=float(characteristic_length or r1),
+        sensor_error=tuple(float(c) for c in e),
+        actuator_speed=tuple(float(c) for c in v),
+        load=load,
+        samples=samples,
+    )

@@ -1,0 +1,382 @@
+r"""The certified singularity-free region of the (R1, r1) plane.
+
+The exact analysis of ``det J`` along one segment (its degree, its design
+factor ``R1^3 r1^3 Q``, its roots) lives in :mod:`hexdesign.check.singularity`,
+beside the check kind it serves; this module turns it into regions: the designs
+for which no required segment meets a singularity, as inner and outer polygons
+from a certified quadtree over the design window (Bernstein bounds of ``Q`` on
+each cell).
+
+Examples
+--------
+>>> import hexdesign
+>>> problem = hexdesign.example_problem("demo")
+>>> inner, outer = singularity_free_region(problem, resolution=4.0)
+>>> inner.area <= outer.area
+True
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+
+from hexdesign.check.singularity import (
+    BLOCK,
+    CHEB,
+    CHEB01,
+    IDENTICALLY_SINGULAR,
+    TO_BERNSTEIN,
+    SegmentTable,
+    jacobian,
+    leg_vectors,
+    require_six_legs,
+    segment_table,
+)
+from hexdesign.model.problem import Problem, Window
+
+if TYPE_CHECKING:  # pragma: no cover
+    from hexdesign.regions import Regions
+
+__all__ = ["SingularityFreeRegion", "singularity_free_region"]
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+
+# --------------------------------------------------------------------------- region
+
+
+@dataclass(frozen=True)
+class SingularityFreeRegion:
+    """The designs for which no required segment meets a singularity.
+
+    ``inner, outer = singularity_free_region(problem)`` unpacks the two bounds.
+
+    Attributes
+    ----------
+    inner
+        Every design in it is singularity-free (certified cells), up to the lines
+        ``R1 = 0`` and ``r1 = 0`` (always singular, of zero area).
+    outer
+        Holds every singularity-free design of the window: only cells certified
+        singular throughout are left out.
+    window
+        The window computed in.
+    resolution
+        The side of the smallest cells (at most the one asked for):
+        ``outer - inner`` is a union of cells of this side where neither
+        certificate held (in practice, those the boundary of the singular set
+        crosses, and those along ``R1 = 0``).
+    error_bound
+        ``resolution * sqrt(2)``, the diagonal of those cells.
+    cells
+        How many cells ended ``"free"``, ``"singular"`` and ``"unknown"`` (and
+        ``"skipped"``, outside ``allowable``).
+    clipped
+        True when both bounds were intersected with an allowable region.
+    """
+
+    inner: shapely.Geometry
+    outer: shapely.Geometry
+    window: Window
+    resolution: float
+    error_bound: float
+    cells: dict[str, int] = field(default_factory=dict)
+    clipped: bool = False
+
+    def __iter__(self) -> Iterator[shapely.Geometry]:
+        yield self.inner
+        yield self.outer
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-ready numbers."""
+        return {
+            "inner_area": float(self.inner.area),
+            "outer_area": float(self.outer.area),
+            "window": {"R1": list(self.window.R1), "r1": list(self.window.r1)},
+            "resolution": self.resolution,
+            "error_bound": self.error_bound,
+            "cells": dict(self.cells),
+            "clipped": self.clipped,
+        }
+
+
+@dataclass(frozen=True)
+class _DesignPolynomials:
+    """``Q = det J / (R1^3 r1^3)`` per segment, as power coefficients in (X, Y, lambda).
+
+    ``R1 = cx + hx X``, ``r1 = cy + hy Y``; ``coeffs[s, i, j, k]`` multiplies
+    ``X^i Y^j lambda^k``.
+    """
+
+    coeffs: FloatArray  # (S, 4, 4, 4)
+    cx: float
+    hx: float
+    cy: float
+    hy: float
+    guard: FloatArray  # (S,) rounding guard for the certificates
+    table: SegmentTable
+
+
+def _design_polynomials(problem: Problem, window: Window) -> _DesignPolynomials:
+    table = segment_table(problem)
+    (x0, x1), (y0, y1) = window.R1, window.r1
+    cx, hx, cy, hy = (x0 + x1) / 2, (x1 - x0) / 2, (y0 + y1) / 2, (y1 - y0) / 2
+    nodes_x, nodes_y = cx + hx * CHEB, cy + hy * CHEB
+    # Keep the nodes off R1 = 0 and r1 = 0, where Q is det J / 0.
+    for nodes in (nodes_x, nodes_y):
+        if np.min(np.abs(nodes)) < 1e-3 * window.size:
+            nodes += 0.01 * window.size
+    X = (nodes_x - cx) / hx
+    Y = (nodes_y - cy) / hy
+    RR, rr = np.meshgrid(nodes_x, nodes_y, indexing="ij")
+    centres = table.start[:, None, :] + CHEB01[None, :, None] * table.step[:, None, :]  # (S,4,3)
+    jac = jacobian(
+        table.base,
+        table.platform[:, None, None, None],  # (S, 1, 1, 1, L, 3)
+        RR[None, :, :, None],
+        rr[None, :, :, None],
+        centres[:, None, None, :, :],
+    )  # (S, 4, 4, 4, L, 6)
+    values = np.linalg.det(jac) / (RR[None, :, :, None] ** 3 * rr[None, :, :, None] ** 3)
+    inv = [np.linalg.inv(np.polynomial.polynomial.polyvander(t, 3)) for t in (X, Y, CHEB01)]
+    coeffs = np.einsum("ia,jb,kc,sabc->sijk", inv[0], inv[1], inv[2], values)
+    # The polynomial's size over the window bounds |Q| there (Bernstein hull).
+    whole = _bernstein_3d(coeffs, np.array([[-1.0, 1.0]]), np.array([[-1.0, 1.0]]))[0]
+    size = np.max(np.abs(whole).reshape(len(coeffs), -1), axis=-1)
+    return _DesignPolynomials(coeffs, cx, hx, cy, hy, 1e-9 * size, table)
+
+
+def _axis_matrices(lo: FloatArray, hi: FloatArray) -> FloatArray:
+    """Matrices taking power coefficients in ``t`` to Bernstein ones on ``[lo, hi]``.
+
+    ``p(t) = sum_i a_i t^i``, ``t = lo + (hi - lo) s``: returns M (n, 4, 4) with
+    ``b_k = sum_i M[k, i] a_i`` the Bernstein coefficients in ``s`` on [0, 1].
+    """
+    w = hi - lo
+    shift = np.zeros((len(lo), 4, 4))  # shift[n, j, i]: coefficient of s^j from t^i
+    for i in range(4):
+        for j in range(i + 1):
+            shift[:, j, i] = math.comb(i, j) * lo ** (i - j) * w**j
+    return np.asarray(np.einsum("kj,nji->nki", TO_BERNSTEIN, shift))
+
+
+def _bernstein_3d(coeffs: FloatArray, xs: FloatArray, ys: FloatArray) -> FloatArray:
+    """Bernstein coefficients on cells ``xs[n] x ys[n] x [0, 1]``, shape (n, S, 4, 4, 4)."""
+    mx = _axis_matrices(xs[:, 0], xs[:, 1])
+    my = _axis_matrices(ys[:, 0], ys[:, 1])
+    return np.asarray(np.einsum("nai,nbj,ck,sijk->nsabc", mx, my, TO_BERNSTEIN, coeffs))
+
+
+def _classify(
+    poly: _DesignPolynomials, xs: FloatArray, ys: FloatArray
+) -> tuple[BoolArray, BoolArray]:
+    """Which cells are certified free (every segment), which singular (some segment)."""
+    n_seg = len(poly.coeffs)
+    free = np.ones(len(xs), bool)
+    singular = np.zeros(len(xs), bool)
+    guard = poly.guard
+    per_block = max(1, BLOCK // (64 * n_seg))
+    for b0 in range(0, len(xs), per_block):
+        sl = slice(b0, b0 + per_block)
+        bern = _bernstein_3d(poly.coeffs, xs[sl], ys[sl]).reshape(-1, n_seg, 64)
+        pos = np.all(bern > guard[:, None], axis=-1)
+        neg = np.all(bern < -guard[:, None], axis=-1)
+        # As the check does, ask more than no root: |det J~| = |R1^3 Q| / prod rho_i
+        # above IDENTICALLY_SINGULAR on the whole cell. |Q| is at least the smallest
+        # |Bernstein coefficient|; each rho_i, convex, is at most its largest value at
+        # the 8 corners of cell x [0, 1].
+        R1 = poly.cx + poly.hx * xs[sl]  # (m, 2)
+        r1 = poly.cy + poly.hy * ys[sl]
+        straddles = (R1[:, 0] <= 0.0) & (R1[:, 1] >= 0.0)
+        cube = np.where(straddles, 0.0, np.min(np.abs(R1), axis=1)) ** 3  # min R1^3
+        qmin = np.min(np.abs(bern), axis=-1)  # (m, S)
+        lower = cube[:, None] * qmin / _largest_lengths(poly.table, R1, r1)
+        free[sl] = np.all((pos | neg) & (lower > IDENTICALLY_SINGULAR), axis=-1)
+        # Singular throughout: at two lambdas the cell's polynomial has opposite
+        # certified signs, so every design has a root between them. The lambdas:
+        # where the cubic at the cell centre is largest and smallest on [0, 1].
+        xc, yc = xs[sl].mean(axis=1), ys[sl].mean(axis=1)
+        px = xc[:, None] ** np.arange(4)
+        py = yc[:, None] ** np.arange(4)
+        cubic = np.einsum("ni,nj,sijk->nsk", px, py, poly.coeffs)  # (m, S, 4)
+        lams = _extreme_lambdas(cubic)  # (m, S, 2): argmax, argmin
+        lp = lams[..., None] ** np.arange(4)  # (m, S, 2, 4)
+        at = np.einsum("sijk,nsck->nscij", poly.coeffs, lp)  # (m, S, 2, 4, 4)
+        mx = _axis_matrices(xs[sl, 0], xs[sl, 1])
+        my = _axis_matrices(ys[sl, 0], ys[sl, 1])
+        b2 = np.einsum("nai,nbj,nscij->nscab", mx, my, at).reshape(*at.shape[:3], 16)
+        g = guard[None, :]
+        singular[sl] = np.any(
+            np.all(b2[:, :, 0] > g[..., None], axis=-1)
+            & np.all(b2[:, :, 1] < -g[..., None], axis=-1),
+            axis=-1,
+        )
+    return free, singular & ~free
+
+
+def _largest_lengths(table: SegmentTable, R1: FloatArray, r1: FloatArray) -> FloatArray:
+    """``prod_i max rho_i`` over each cell ``R1[n] x r1[n] x [0, 1]``, shape (n, S)."""
+    corners = []
+    for x in (R1[:, 0], R1[:, 1]):
+        for y in (r1[:, 0], r1[:, 1]):
+            v0 = leg_vectors(table.base, table.platform, table.start, x, y)  # (n, S, L, 3)
+            for lam in (0.0, 1.0):
+                v = v0 + lam * table.step[None, :, None, :]
+                corners.append(np.sqrt(np.sum(v * v, axis=-1)))
+    return np.asarray(np.prod(np.max(np.stack(corners), axis=0), axis=-1))
+
+
+def _extreme_lambdas(cubic: FloatArray) -> FloatArray:
+    """The lambdas in [0, 1] where each cubic is largest and smallest, shape (..., 2)."""
+    c1, c2, c3 = cubic[..., 1], cubic[..., 2], cubic[..., 3]
+    a, b = 3 * c3, 2 * c2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = b * b - 4 * a * c1
+        root = np.sqrt(np.where(disc >= 0, disc, np.nan))
+        quad = np.abs(a) > 1e-300
+        t1 = np.where(quad, (-b - root) / (2 * a), -c1 / b)
+        t2 = np.where(quad, (-b + root) / (2 * a), np.nan)
+    cands = np.stack(
+        [
+            np.zeros_like(c1),
+            np.ones_like(c1),
+            np.where((t1 > 0) & (t1 < 1), t1, 0.0),
+            np.where((t2 > 0) & (t2 < 1), t2, 0.0),
+        ],
+        axis=-1,
+    )
+    vals = np.sum(cubic[..., None, :] * cands[..., None] ** np.arange(4), axis=-1)
+    hi = np.take_along_axis(cands, np.argmax(vals, axis=-1)[..., None], axis=-1)
+    lo = np.take_along_axis(cands, np.argmin(vals, axis=-1)[..., None], axis=-1)
+    return np.concatenate([hi, lo], axis=-1)
+
+
+def singularity_free_region(
+    problem: Problem,
+    *,
+    window: Window | None = None,
+    resolution: float | None = None,
+    allowable: Regions | None = None,
+    initial: int = 16,
+) -> SingularityFreeRegion:
+    """The designs (R1, r1) for which no required segment meets a singularity.
+
+    A quadtree over the window: a cell is **free** when, for every segment, the
+    Bernstein coefficients of ``Q(R1, r1, lambda)`` over the box
+    ``cell x [0, 1]`` share a sign (so ``Q`` has no zero there: the range of a
+    polynomial lies in the hull of its Bernstein coefficients) and, as the check
+    asks, bound ``|det J~| = |R1^3 Q| / prod rho_i`` above
+    ``IDENTICALLY_SINGULAR`` (so cells along ``R1 = 0`` are never free);
+    **singular** when, for some segment, at two lambdas the 2-D Bernstein
+    coefficients over the cell have opposite signs (every design of the cell has
+    a root between them); otherwise it is split, down to cells of side at most
+    ``resolution``, which stay **unknown**. Both certificates require a margin of 1e-9 of the polynomial's
+    size on the window, far above its rounding (about 1e-14).
+
+    Parameters
+    ----------
+    problem
+        The robot and its trajectories.
+    window
+        Where to compute; by default that of ``allowable``, of the problem, or
+        :func:`hexdesign.regions.default_window`.
+    resolution
+        The smallest cell side, in (R1, r1) units; default ``window.size / 512``.
+    allowable
+        If given, cells outside ``allowable.common`` are skipped, and both bounds
+        are intersected with it (``allowable.common & inner``).
+    initial
+        Cells along the window's larger side at the start.
+
+    Returns
+    -------
+    SingularityFreeRegion
+        ``inner`` (certified free) and ``outer`` (holds every free design).
+    """
+    from hexdesign.regions import default_window
+    from hexdesign.sets.planar import polygonal
+
+    require_six_legs(problem, "a singularity-free region")
+    win = window or (allowable.window if allowable is not None else None)
+    win = win or problem.window or default_window(problem)
+    h_min = resolution if resolution is not None else win.size / 512
+    if not (h_min > 0 and math.isfinite(h_min)):
+        raise ValueError(f"resolution: expected a positive number, got {resolution!r}")
+    if initial < 1:
+        raise ValueError(f"initial: expected a positive integer, got {initial!r}")
+    clip = shapely.box(*win.bounds)
+    if allowable is not None:
+        clip = shapely.intersection(clip, allowable.common)
+    if clip.is_empty:
+        empty = polygonal(clip)
+        cells = {"free": 0, "singular": 0, "unknown": 0, "skipped": 0}
+        return SingularityFreeRegion(
+            empty, empty, win, h_min, h_min * math.sqrt(2), cells, allowable is not None
+        )
+    poly = _design_polynomials(problem, win)
+    h = win.size / initial
+    nx = max(1, math.ceil((win.R1[1] - win.R1[0]) / h - 1e-9))
+    ny = max(1, math.ceil((win.r1[1] - win.r1[0]) / h - 1e-9))
+    gx, gy = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
+    lo = np.stack([win.R1[0] + gx.ravel() * h, win.r1[0] + gy.ravel() * h], axis=-1)
+    kept: dict[str, list[FloatArray]] = {"free": [], "singular": [], "unknown": []}
+    sizes: dict[str, list[float]] = {"free": [], "singular": [], "unknown": []}
+    skipped = 0
+    shapely.prepare(clip)
+    smallest = h
+    while len(lo):
+        smallest = h
+        boxes = shapely.box(lo[:, 0], lo[:, 1], lo[:, 0] + h, lo[:, 1] + h)
+        relevant = shapely.intersects(clip, boxes)
+        skipped += int(np.count_nonzero(~relevant))
+        lo = lo[relevant]
+        xs = (np.stack([lo[:, 0], lo[:, 0] + h], axis=-1) - poly.cx) / poly.hx
+        ys = (np.stack([lo[:, 1], lo[:, 1] + h], axis=-1) - poly.cy) / poly.hy
+        free, singular = _classify(poly, xs, ys)
+        for name, mask in (("free", free), ("singular", singular)):
+            kept[name].append(lo[mask])
+            sizes[name].append(h)
+        rest = lo[~free & ~singular]
+        if h <= h_min * (1 + 1e-9):
+            kept["unknown"].append(rest)
+            sizes["unknown"].append(h)
+            break
+        h /= 2
+        lo = (
+            (
+                rest[None] + h * np.array([[[0.0, 0.0]], [[1.0, 0.0]], [[0.0, 1.0]], [[1.0, 1.0]]])
+            ).reshape(-1, 2)
+            if len(rest)
+            else np.zeros((0, 2))
+        )
+    geoms = {}
+    counts = {}
+    for name in kept:
+        parts = [
+            shapely.box(c[:, 0], c[:, 1], c[:, 0] + s, c[:, 1] + s)
+            for c, s in zip(kept[name], sizes[name], strict=True)
+        ]
+        allboxes = np.concatenate(parts) if parts else np.zeros(0, dtype=object)
+        counts[name] = len(allboxes)
+        geoms[name] = shapely.union_all(allboxes) if len(allboxes) else shapely.Polygon()
+    counts["skipped"] = skipped
+    inner = polygonal(shapely.intersection(geoms["free"], clip))
+    outer = polygonal(shapely.intersection(shapely.union(geoms["free"], geoms["unknown"]), clip))
+    # The smallest cells are at most ``resolution`` (halvings of the first size).
+    return SingularityFreeRegion(
+        inner,
+        outer,
+        win,
+        float(smallest),
+        float(smallest) * math.sqrt(2),
+        counts,
+        allowable is not None,
+    )

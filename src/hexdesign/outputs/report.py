@@ -1,0 +1,856 @@
+"""The design report and the paper's figures.
+
+:func:`make_report` gathers, for one problem, everything a designer asks about:
+the regions (plain, inner, outer, and the gap between the bounds), the chosen
+design and its tolerance (:mod:`hexdesign.design`), its independent verification
+(:func:`hexdesign.check_design`) grouped by constraint kind, the workspace cuts of
+the chosen design with the trajectories (:mod:`hexdesign.workspace`), the paper's
+Figure 3 for one leg, and which constraint bounds the region where
+(:func:`boundary_attribution`). :func:`write_report` writes it as one
+self-contained HTML page (PNG images embedded as base64 ``data:`` URIs, inline
+CSS, no network), each figure as PNG and SVG, and the numbers as ``report.json``.
+
+:func:`paper_figures` regenerates every figure the documentation shows
+(``hexdesign figures --out docs/images``).
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import json
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import shapely
+
+from hexdesign.design.attribution import BoundaryAttribution, boundary_attribution
+from hexdesign.model.problem import Problem
+from hexdesign.regions import DEFAULT_TOLERANCE, Regions
+
+if TYPE_CHECKING:  # pragma: no cover
+    from matplotlib.figure import Figure
+
+    from hexdesign.check import Verdict
+    from hexdesign.design.choice import DesignChoice
+
+__all__ = [
+    "Report",
+    "ReportFigure",
+    "make_report",
+    "paper_figures",
+    "verification_table",
+    "write_report",
+]
+
+#: ``progress(description, step, total)``: called before each step of a long run.
+Progress = Callable[[str, int, int], None]
+
+
+def verification_table(verdict: Verdict) -> dict[str, list[dict[str, Any]]]:
+    """The verdict's items as table rows, grouped by kind.
+
+    * ``"length"``: one row per leg and segment: ``leg``, ``trajectory``,
+      ``trajectory_name``, ``segment``, ``min_length``, ``max_length``, ``rho_min``,
+      ``rho_max``, ``margin`` (the smaller of the two) and ``ok``;
+    * any other kind (joint margins, link clearances): one row per item, ``legs``,
+      ``trajectory``, ``trajectory_name``, ``segment``, ``constraint``,
+      ``quantity``, ``value``, ``limit``, ``margin`` and ``ok``.
+
+    Non-finite numbers are None.
+    """
+    out: dict[str, list[dict[str, Any]]] = {}
+    lengths: dict[tuple[Any, ...], dict[str, Any]] = {}
+    for item in verdict.items:
+        base = {
+            "trajectory": item.trajectory,
+            "trajectory_name": item.trajectory_name,
+            "segment": item.segment,
+        }
+        if item.kind == "length" and len(item.legs) == 1:
+            key = (item.legs, item.trajectory, item.segment)
+            row = lengths.get(key)
+            if row is None:
+                row = lengths[key] = {"leg": item.legs[0], **base, "margin": math.inf, "ok": True}
+                out.setdefault("length", []).append(row)
+            if item.constraint == "rho_min":
+                row["min_length"], row["rho_min"] = item.value, item.limit
+            else:
+                row["max_length"], row["rho_max"] = item.value, item.limit
+            row["margin"] = min(row["margin"], item.margin)
+            row["ok"] = row["ok"] and item.ok
+            continue
+        out.setdefault(item.kind, []).append(
+            {
+                "legs": list(item.legs),
+                **base,
+                "constraint": item.constraint,
+                "quantity": item.quantity,
+                "value": item.value,
+                "limit": item.limit,
+                "margin": item.margin,
+                "ok": item.ok,
+            }
+        )
+    for rows in out.values():
+        for row in rows:
+            for name, value in row.items():
+                if isinstance(value, float):
+                    row[name] = _json_float(value)
+    return out
+
+
+# --------------------------------------------------------------------------- the report
+
+
+@dataclass(frozen=True)
+class ReportFigure:
+    """One figure of a report, rendered.
+
+    ``name`` is the file stem (``regions`` gives ``regions.png`` and ``regions.svg``).
+    """
+
+    name: str
+    title: str
+    caption: str
+    png: bytes = field(repr=False)
+    svg: bytes = field(repr=False)
+
+
+@dataclass(frozen=True)
+class Report:
+    """A rendered report: the numbers (:attr:`data`, JSON-ready) and the figures."""
+
+    data: dict[str, Any]
+    figures: tuple[ReportFigure, ...]
+
+    def to_json(self) -> str:
+        """``report.json``: the numbers, with non-finite values as null."""
+        return json.dumps(_finite(self.data), indent=2, allow_nan=False) + "\n"
+
+    def to_html(self) -> str:
+        """The self-contained HTML page."""
+        return _html(self)
+
+    def files(self) -> dict[str, str | bytes]:
+        """Every file of the report by name: ``report.html``, ``report.json`` and the figures."""
+        out: dict[str, str | bytes] = {"report.html": self.to_html(), "report.json": self.to_json()}
+        for fig in self.figures:
+            out[f"{fig.name}.png"] = fig.png
+            out[f"{fig.name}.svg"] = fig.svg
+        return out
+
+
+#: The steps of :func:`make_report`, for progress bars.
+REPORT_STEPS = (
+    "regions",
+    "inner bound",
+    "outer bound",
+    "design and verification",
+    "boundary attribution",
+    "workspace cuts",
+    "figure: regions",
+    "figure: design",
+    "figure: workspace",
+    "figure: robot",
+    "figure: Figure 3",
+    "figure: attribution",
+)
+
+
+def make_report(
+    problem: Problem,
+    *,
+    tolerance: float | None = None,
+    leg: int = 0,
+    progress: Progress | None = None,
+) -> Report:
+    """Compute and render the report of ``problem``.
+
+    Parameters
+    ----------
+    problem
+        A validated problem.
+    tolerance
+        The regions' boundary tolerance, relative to the window (default 1e-5).
+    leg
+        The 0-based leg of the Figure 3 panel.
+    progress
+        Called as ``progress(description, step, total)`` before each step.
+
+    Returns
+    -------
+    Report
+        Also for an empty region (then without design, workspace and robot).
+    """
+    from hexdesign.design.choice import best_design
+    from hexdesign.design.workspace import default_z_levels, workspace_cuts
+    from hexdesign.model.loading import problem_to_dict
+    from hexdesign.regions import allowable_region
+
+    if not 0 <= leg < len(problem.legs):
+        raise ValueError(f"leg: expected 0 to {len(problem.legs) - 1}, got {leg}")
+    tol = DEFAULT_TOLERANCE if tolerance is None else tolerance
+    steps = iter(range(len(REPORT_STEPS)))
+
+    def step() -> None:
+        k = next(steps)
+        if progress is not None:
+            progress(REPORT_STEPS[k], k, len(REPORT_STEPS))
+
+    step()
+    plain = allowable_region(problem, tolerance=tol)
+    step()
+    inner = allowable_region(problem, tolerance=tol, bound="inner", window=plain.window)
+    step()
+    outer = allowable_region(problem, tolerance=tol, bound="outer", window=plain.window)
+    step()
+    choice = best_design(problem, regions=inner)
+    step()
+    attribution = boundary_attribution(plain)
+    step()
+    orientations = _orientations(problem)
+    workspace = []
+    if choice.found:
+        assert choice.R1 is not None and choice.r1 is not None
+        for orient, trajs in orientations:
+            levels = default_z_levels(problem, orient)
+            cuts = workspace_cuts(
+                problem, choice.R1, choice.r1, levels, orientation=orient, tolerance=tol
+            )
+            workspace.append(
+                {
+                    "orientation": list(orient),
+                    "trajectories": trajs,
+                    "cuts": [cut.summary() for cut in cuts],
+                }
+            )
+
+    from hexdesign import __version__
+
+    verdict = choice.verdict
+    data: dict[str, Any] = {
+        "hexdesign": {"version": __version__, "report": 1},
+        "source": problem.source,
+        "problem": problem_to_dict(problem),
+        "regions": _regions_data(plain, inner, outer),
+        "design": choice.to_dict(),
+        "verification": None
+        if verdict is None
+        else {
+            "valid": verdict.valid,
+            "margin": _json_float(verdict.margin),
+            "kinds": list(verdict.kinds),
+            "by_kind": verification_table(verdict),
+        },
+        "workspace": workspace,
+        "attribution": attribution.to_dict(),
+    }
+    figures = _report_figures(problem, plain, choice, attribution, leg, tol, step)
+    data["figures"] = [
+        {"name": f.name, "png": f"{f.name}.png", "svg": f"{f.name}.svg", "title": f.title}
+        for f in figures
+    ]
+    return Report(data, tuple(figures))
+
+
+def write_report(report: Report, out_dir: str | Path) -> list[Path]:
+    """Write every file of ``report`` into ``out_dir`` (created if missing), atomically.
+
+    Returns the paths written, ``report.html`` first.
+    """
+    from hexdesign.outputs.files import write_atomic
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name, content in report.files().items():
+        path = out / name
+        write_atomic(path, content)
+        written.append(path)
+    return written
+
+
+def _regions_data(plain: Regions, inner: Regions, outer: Regions) -> dict[str, Any]:
+    def brief(r: Regions) -> dict[str, Any]:
+        return {
+            "empty": r.is_empty,
+            "area": r.area,
+            "bounds": None if r.bounds is None else list(r.bounds),
+            "legs": [{"leg": i + 1, "area": float(g.area)} for i, g in enumerate(r.legs)],
+        }
+
+    gap = None
+    if not (inner.common.is_empty or outer.common.is_empty):
+        gap = float(shapely.hausdorff_distance(inner.common, outer.common))
+    return {
+        "tolerance": plain.tolerance,
+        "error_bound": plain.error_bound,
+        "window": {"R1": list(plain.window.R1), "r1": list(plain.window.r1)},
+        "kinds": list(plain.kinds),
+        "plain": plain.summary(),
+        "inner": brief(inner),
+        "outer": brief(outer),
+        "gap": {
+            "hausdorff": gap,
+            "area": outer.area - inner.area,
+            "note": "discrete Hausdorff distance between the inner and outer common "
+            "regions (shapely.hausdorff_distance, over their vertices); null when one is empty",
+        },
+    }
+
+
+def _orientations(problem: Problem) -> list[tuple[tuple[float, float, float], list[int]]]:
+    """The distinct orientations of the trajectories, in order, with their trajectories."""
+    out: list[tuple[tuple[float, float, float], list[int]]] = []
+    for k, traj in enumerate(problem.trajectories):
+        for orient, members in out:
+            if np.allclose(orient, traj.orientation, atol=1e-9):
+                members.append(k)
+                break
+        else:
+            out.append((tuple(float(v) for v in traj.orientation), [k]))  # type: ignore[arg-type]
+    return out
+
+
+def _render(fig: Figure) -> tuple[bytes, bytes]:
+    """PNG and SVG of a figure (without dates, for reproducible files); closes it."""
+    import matplotlib.pyplot as plt
+
+    png, svg = io.BytesIO(), io.BytesIO()
+    fig.savefig(png, format="png", dpi=120, bbox_inches="tight", metadata={"Software": None})
+    fig.savefig(svg, format="svg", bbox_inches="tight", metadata={"Date": None})
+    plt.close(fig)
+    return png.getvalue(), svg.getvalue()
+
+
+def figure_workspace(
+    problem: Problem,
+    choice: DesignChoice,
+    *,
+    with_design: bool = False,
+    tolerance: float | None = None,
+) -> Figure:
+    """The workspace cuts of the chosen design, one panel per orientation (Figure 8).
+
+    ``with_design`` adds a first panel with the region and the chosen design.
+    """
+    import matplotlib.pyplot as plt
+
+    from hexdesign.outputs.plotting import plot_design, plot_workspace_cuts
+
+    if choice.R1 is None or choice.r1 is None:
+        raise ValueError("choice: expected a design, got an empty region's choice")
+    orientations = _orientations(problem)
+    n = len(orientations) + int(with_design)
+    cols = n if n <= 2 else 2 if n == 4 else 3
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(
+        rows, cols, figsize=(5.6 * cols, 6.2 * rows), squeeze=False, layout="constrained"
+    )
+    panels = list(axes.ravel())
+    for ax in panels[n:]:
+        ax.set_axis_off()
+    if with_design:
+        ax = panels.pop(0)
+        plot_design(choice, ax)
+        ax.title.set_fontsize("medium")
+    for ax, (orient, _) in zip(panels, orientations, strict=True):
+        plot_workspace_cuts(
+            problem, choice.R1, choice.r1, orientation=orient, ax=ax, tolerance=tolerance
+        )
+    return fig
+
+
+def _report_figures(
+    problem: Problem,
+    plain: Regions,
+    choice: DesignChoice,
+    attribution: BoundaryAttribution,
+    leg: int,
+    tol: float,
+    step: Callable[[], None],
+) -> list[ReportFigure]:
+    import matplotlib.pyplot as plt
+
+    from hexdesign.outputs.plotting import (
+        plot_boundary_attribution,
+        plot_design,
+        plot_leg_construction,
+        plot_regions,
+        plot_robot,
+    )
+
+    figures = []
+
+    def add(name: str, title: str, caption: str, fig: Figure) -> None:
+        png, svg = _render(fig)
+        figures.append(ReportFigure(name, title, caption, png, svg))
+
+    step()
+    fig, ax = plt.subplots(figsize=(6.5, 6.5))
+    plot_regions(plain, ax)
+    add(
+        "regions",
+        "Allowable regions",
+        "One outline per leg (each leg with its own radii), the whole robot filled.",
+        fig,
+    )
+    step()
+    fig, ax = plt.subplots(figsize=(6.5, 6.5))
+    plot_design(choice, ax)
+    add(
+        "design",
+        "Chosen design",
+        "The inner common region (every point valid), the chosen design (star) and its "
+        "tolerance circle; other parts' best designs dashed.",
+        fig,
+    )
+    step()
+    if choice.found:
+        add(
+            "workspace",
+            "Workspace of the chosen design",
+            "Horizontal cuts of the constant-orientation workspace, one panel per "
+            "orientation of the trajectories, with the trajectories near those heights.",
+            figure_workspace(problem, choice, tolerance=tol),
+        )
+    step()
+    if choice.found:
+        assert choice.R1 is not None and choice.r1 is not None
+        fig = plt.figure(figsize=(6.5, 6.0))
+        ax3 = fig.add_subplot(projection="3d")
+        plot_robot(problem, choice.R1, choice.r1, trajectory=0, lam=0.5, ax=ax3)
+        add(
+            "robot",
+            "The robot",
+            "The chosen design halfway along the first trajectory.",
+            fig,
+        )
+    step()
+    fig = plot_leg_construction(problem, leg=leg, trajectory=0, segment=0, tolerance=tol)
+    add(
+        "figure3",
+        f"Figure 3 for leg {leg + 1}",
+        "The paper's Figure 3: maximal and minimal ellipses at the ends of the first "
+        "segment of the first trajectory, their intersection, the union of the minimal "
+        "ellipses over the segment, and the leg's allowable region.",
+        fig,
+    )
+    step()
+    fig, ax = plt.subplots(figsize=(6.5, 6.5))
+    plot_boundary_attribution(attribution, ax)
+    add(
+        "attribution",
+        "Which constraint bounds the region",
+        "Samples of the common region's boundary, coloured by the leg whose own region's "
+        "boundary is nearest (black: the window's edge).",
+        fig,
+    )
+    return figures
+
+
+# --------------------------------------------------------------------------- HTML
+
+_CSS = """
+body { font-family: system-ui, sans-serif; max-width: 72em; margin: 1em auto; padding: 0 1em;
+       color: #222; line-height: 1.4; }
+h1 { font-size: 1.6em; } h2 { border-bottom: 1px solid #ccc; margin-top: 2em; }
+table { border-collapse: collapse; margin: 0.5em 0; font-size: 0.9em; }
+th, td { border: 1px solid #ccc; padding: 0.2em 0.6em; text-align: right; }
+th { background: #f3f3f3; } td.text, th.text { text-align: left; }
+.ok { color: #176f2c; } .bad { color: #b00020; font-weight: bold; }
+figure { margin: 1em 0; } figure img { max-width: 100%; height: auto; border: 1px solid #eee; }
+figcaption { font-size: 0.9em; color: #555; }
+pre { background: #f7f7f7; padding: 0.8em; overflow-x: auto; font-size: 0.85em; }
+.summary { background: #f7f9fc; border: 1px solid #dde3ee; padding: 0.8em 1.2em; }
+"""
+
+
+def _fmt(x: Any, digits: int = 6) -> str:
+    if x is None:
+        return "-"
+    if isinstance(x, bool):
+        return "yes" if x else "no"
+    if isinstance(x, float):
+        return f"{x:.{digits}g}"
+    return str(x)
+
+
+def _table(header: Sequence[str], rows: Sequence[Sequence[Any]], text: Sequence[int] = ()) -> str:
+    head = "".join(
+        f'<th class="text">{html.escape(h)}</th>' if i in text else f"<th>{html.escape(h)}</th>"
+        for i, h in enumerate(header)
+    )
+    body = []
+    for row in rows:
+        cells = []
+        for i, value in enumerate(row):
+            cls = "text" if i in text else ""
+            if isinstance(value, bool):
+                cls += " ok" if value else " bad"
+            cells.append(f'<td class="{cls.strip()}">{html.escape(_fmt(value))}</td>')
+        body.append("<tr>" + "".join(cells) + "</tr>")
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
+
+
+def _html(report: Report) -> str:
+    d = report.data
+    figs = {f.name: f for f in report.figures}
+    name = d["problem"].get("name") or d["source"]
+    design = d["design"]
+    regions = d["regions"]
+    parts: list[str] = []
+    esc = html.escape
+
+    def figure(key: str) -> None:
+        f = figs.get(key)
+        if f is None:
+            return
+        data = base64.b64encode(f.png).decode("ascii")
+        parts.append(
+            f'<figure><img alt="{esc(f.title)}" src="data:image/png;base64,{data}">'
+            f"<figcaption>{esc(f.title)}: {esc(f.caption)} "
+            f"(also as {esc(f.name)}.png and {esc(f.name)}.svg)</figcaption></figure>"
+        )
+
+    parts.append(f"<h1>hexdesign report: {esc(name)}</h1>")
+    parts.append(
+        f"<p>Source: <code>{esc(d['source'])}</code>; hexdesign {esc(d['hexdesign']['version'])}. "
+        "Lengths in the problem's unit, angles in degrees; designs are (R1, r1), "
+        "the base and platform radii.</p>"
+    )
+    summary = ['<div class="summary">']
+    if design["found"]:
+        state = (
+            '<span class="ok">verified</span>'
+            if design["verified"]
+            else '<span class="bad">VERIFICATION FAILED: a bug in hexdesign, please report it</span>'
+        )
+        summary.append(
+            f"<p><b>Design:</b> R1 = {_fmt(design['design']['R1'])}, "
+            f"r1 = {_fmt(design['design']['r1'])} ({state} by check_design, "
+            f"kinds {esc(', '.join(design['kinds_verified']))}).</p>"
+            f"<p><b>Tolerance:</b> {_fmt(design['tolerance'])}: every design within this "
+            "distance of (R1, r1) is inside the inner region, hence meets every "
+            f"requirement; R1 and r1 may each be off by up to ±{_fmt(design['tolerance_each'])}.</p>"
+        )
+        missing = [k for k in design["kinds_modelled"] if k not in design["kinds_verified"]]
+        if missing:
+            summary.append(
+                f'<p class="bad">Not independently verified: {esc(", ".join(missing))} '
+                "(check_design does not check these kinds yet).</p>"
+            )
+        for line in design["reasons"]:
+            summary.append(f'<p class="bad">{esc(line)}</p>')
+    else:
+        summary.append(
+            f'<p class="bad">No design: the allowable region is empty.</p>'
+            f"<p>Because {esc(design['empty_reason'])}.</p>"
+        )
+    summary.append("</div>")
+    parts += summary
+
+    parts.append("<h2>Allowable regions</h2>")
+    plain, inner, outer = regions["plain"], regions["inner"], regions["outer"]
+    gap = regions["gap"]
+    parts.append(
+        f"<p>Window R1 in [{_fmt(regions['window']['R1'][0])}, {_fmt(regions['window']['R1'][1])}], "
+        f"r1 in [{_fmt(regions['window']['r1'][0])}, {_fmt(regions['window']['r1'][1])}]; "
+        f"boundary error ≤ {_fmt(regions['error_bound'], 3)} (tolerance "
+        f"{_fmt(regions['tolerance'], 3)} of the window); kinds: "
+        f"{esc(', '.join(regions['kinds']))}. The inner bound holds only valid designs, the "
+        "outer bound every valid design. Gap between them (Hausdorff distance of the common "
+        f"regions): {_fmt(gap['hausdorff'], 4)}.</p>"
+    )
+    rows: list[list[Any]] = [
+        ["whole robot", inner["area"], plain["area"], outer["area"], plain["empty_reason"] or ""]
+    ]
+    for i, leg in enumerate(plain["legs"]):
+        rows.append(
+            [
+                f"leg {leg['leg']}",
+                inner["legs"][i]["area"],
+                leg["area"],
+                outer["legs"][i]["area"],
+                leg["empty_reason"],
+            ]
+        )
+    parts.append(_table(["", "inner area", "area", "outer area", "empty because"], rows, (0, 4)))
+    figure("regions")
+
+    parts.append("<h2>Chosen design</h2>")
+    if design["parts"]:
+        parts.append(
+            "<p>The centre of the largest circle inscribed in the inner common region, per "
+            "connected part, best first. The tolerance is the exact distance from the design "
+            "to the inner region's boundary (a guaranteed clearance); no design of the part "
+            "has a clearance larger than tolerance + accuracy.</p>"
+        )
+        rows = [
+            [
+                k + 1,
+                p["R1"],
+                p["r1"],
+                p["tolerance"],
+                p["accuracy"],
+                p["area"],
+                p["verified"],
+                p["margin"],
+            ]
+            for k, p in enumerate(design["parts"])
+        ]
+        parts.append(
+            _table(
+                ["part", "R1", "r1", "tolerance", "accuracy", "area", "verified", "margin"], rows
+            )
+        )
+        circle = design["circle_check"]
+        if circle:
+            parts.append(
+                f"<p>Tolerance circle: {circle['points']} points checked, "
+                f"{'all valid' if circle['valid'] else 'SOME INVALID'} "
+                f"(worst margin {_fmt(circle['margin'], 4)}).</p>"
+            )
+    figure("design")
+
+    parts.append("<h2>Verification</h2>")
+    verification = d["verification"]
+    if verification is None:
+        parts.append("<p>No design to verify.</p>")
+    else:
+        parts.append(
+            "<p>check_design, written from the 3-D geometry independently of the regions, "
+            f"on every leg and segment: {'valid' if verification['valid'] else 'INVALID'}, "
+            f"worst margin {_fmt(verification['margin'], 4)} (each kind's margins are in its own "
+            "unit: lengths for lengths, degrees for joint angles).</p>"
+        )
+        for kind, table in verification["by_kind"].items():
+            parts.append(f"<h3>{esc(kind)}</h3>")
+            if kind == "length":
+                rows = [
+                    [
+                        r["leg"],
+                        r["trajectory_name"] or r["trajectory"],
+                        r["segment"],
+                        r.get("min_length"),
+                        r.get("max_length"),
+                        r.get("rho_min"),
+                        r.get("rho_max"),
+                        r["margin"],
+                        r["ok"],
+                    ]
+                    for r in table
+                ]
+                header = ["leg", "trajectory", "segment", "min length", "max length",
+                          "rho_min", "rho_max", "margin", "ok"]  # fmt: skip
+                parts.append(_table(header, rows, (1,)))
+            else:
+                rows = [
+                    [
+                        " and ".join(str(leg) for leg in r["legs"]),
+                        r["trajectory_name"] or r["trajectory"],
+                        r["segment"],
+                        r["constraint"],
+                        r["quantity"],
+                        r["value"],
+                        r["limit"],
+                        r["margin"],
+                        r["ok"],
+                    ]
+                    for r in table
+                ]
+                header = ["legs", "trajectory", "segment", "constraint", "quantity", "worst value",
+                          "limit", "margin", "ok"]  # fmt: skip
+                parts.append(_table(header, rows, (1, 3, 4)))
+
+    parts.append("<h2>Workspace</h2>")
+    if not d["workspace"]:
+        parts.append("<p>No design, so no workspace.</p>")
+    for group in d["workspace"]:
+        psi, theta, phi = group["orientation"]
+        names = ", ".join(
+            (d["problem"]["trajectories"][k].get("name") or f"trajectories[{k}]")
+            for k in group["trajectories"]
+        )
+        parts.append(
+            f"<h3>Orientation ({_fmt(psi)}, {_fmt(theta)}, {_fmt(phi)}): {esc(names)}</h3>"
+        )
+        rows = [
+            [c["z"], c["area"], c["error_bound"], ", ".join(c["clipped"]),
+             ", ".join(c["not_clipped"]) or "-", c["empty_reason"]]
+            for c in group["cuts"]
+        ]  # fmt: skip
+        parts.append(
+            _table(
+                ["z", "area", "error bound", "clipped by", "not clipped", "empty because"],
+                rows,
+                (3, 4, 5),
+            )
+        )
+    figure("workspace")
+    figure("robot")
+
+    parts.append("<h2>The paper's Figure 3</h2>")
+    figure("figure3")
+
+    parts.append("<h2>Which constraint bounds the region where</h2>")
+    attribution = d["attribution"]
+    if attribution["samples"]:
+        agreement = attribution["agreement"]
+        parts.append(
+            f"<p>{attribution['samples']} points spread along the common region's boundary; "
+            "each is attributed to the leg whose own region's boundary is nearest (or the "
+            "window's edge), and within it to the nearest kind. Independently, the "
+            "constraint with the smallest margin in check_design involves that leg at "
+            f"{_fmt(None if agreement is None else 100 * agreement, 3)} % of the samples.</p>"
+        )
+        rows = [
+            [r["leg"] or "window edge", r["kind"], r["constraint"] or "-", 100 * r["share"]]
+            for r in attribution["shares"]
+        ]
+        parts.append(
+            _table(["leg", "kind", "active constraint", "share of the boundary (%)"], rows, (1, 2))
+        )
+    else:
+        parts.append("<p>The region is empty: no boundary to attribute.</p>")
+    figure("attribution")
+
+    parts.append("<h2>The problem</h2>")
+    parts.append(f"<pre>{esc(json.dumps(d['problem'], indent=2))}</pre>")
+    body = "\n".join(parts)
+    return (
+        '<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
+        f"<title>hexdesign report: {esc(name)}</title>\n<style>{_CSS}</style>\n</head>\n"
+        f"<body>\n{body}\n</body>\n</html>\n"
+    )
+
+
+# --------------------------------------------------------------------------- paper figures
+
+
+@dataclass(frozen=True)
+class PaperFigure:
+    """One documentation figure: its file name and what it shows."""
+
+    file: str
+    title: str
+
+
+def paper_figures(out_dir: str | Path, *, progress: Progress | None = None) -> list[PaperFigure]:
+    """Regenerate every figure of the documentation from the shipped examples.
+
+    Writes PNG files into ``out_dir`` (created if missing), atomically, and returns
+    what was written, in order. See ``docs/figures.md``.
+    """
+    import matplotlib.pyplot as plt
+
+    from hexdesign.design.choice import best_design
+    from hexdesign.model.loading import example_problem
+    from hexdesign.outputs.plotting import (
+        plot_design,
+        plot_joint_construction,
+        plot_leg_construction,
+        plot_regions,
+        plot_robot,
+        plot_trajectory_regions,
+        save_figure,
+    )
+    from hexdesign.regions import allowable_region
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    made: list[PaperFigure] = []
+    demo = example_problem("demo")
+    t0 = example_problem("merlet-trajectory0")
+    chosen: list[DesignChoice] = []  # computed once, for the three figures of the demo's design
+
+    def regions_figure(problem: Problem) -> Figure:
+        fig, ax = plt.subplots(figsize=(6.5, 6.5))
+        plot_regions(allowable_region(problem), ax)
+        return fig
+
+    def figure4() -> Figure:
+        problem = example_problem("merlet-figure4")
+        fig, ax = plt.subplots(figsize=(6.5, 6.5))
+        plot_trajectory_regions(problem, ax=ax)
+        return fig
+
+    def figure6() -> Figure:
+        fig, ax = plt.subplots(figsize=(6.5, 6.5))
+        plot_joint_construction(example_problem("merlet-pyramid"), leg=0, joint="base", ax=ax)
+        return fig
+
+    def figure7() -> Figure:
+        from hexdesign.outputs.plotting import plot_interference_region
+
+        fig, ax = plt.subplots(figsize=(6.5, 6.5))
+        plot_interference_region(example_problem("merlet-interference"), leg=0, ax=ax)
+        return fig
+
+    def choice() -> DesignChoice:
+        if not chosen:
+            chosen.append(best_design(demo))
+        return chosen[0]
+
+    def figure8() -> Figure:
+        return figure_workspace(demo, choice(), with_design=True)
+
+    def design_figure() -> Figure:
+        fig, ax = plt.subplots(figsize=(6.5, 6.5))
+        plot_design(choice(), ax)
+        return fig
+
+    def robot_figure() -> Figure:
+        c = choice()
+        assert c.R1 is not None and c.r1 is not None
+        fig = plt.figure(figsize=(6.5, 6.0))
+        plot_robot(demo, c.R1, c.r1, trajectory=0, lam=0.5, ax=fig.add_subplot(projection="3d"))
+        return fig
+
+    jobs: list[tuple[str, str, Callable[[], Figure]]] = [
+        ("demo-regions.png", "The demo's allowable regions", lambda: regions_figure(demo)),
+        ("merlet-trajectory0-regions.png", "The paper's trajectory 0: no common region",
+         lambda: regions_figure(t0)),
+        ("figure3-trajectory0.png", "The paper's Figure 3 (leg 1, trajectory 0)",
+         lambda: plot_leg_construction(t0, leg=0, trajectory=0, segment=0)),
+        ("figure4.png", "The paper's Figure 4: 64 trajectories", figure4),
+        ("figure6.png", "The paper's Figure 6: a pyramid's half-planes (leg 1)", figure6),
+        ("figure7.png", "The paper's Figure 7: where link 1 meets another link", figure7),
+        ("figure8.png", "The paper's Figure 8: the chosen design's workspace", figure8),
+        ("demo-design.png", "The demo's chosen design and its tolerance", design_figure),
+        ("demo-robot.png", "The demo's chosen design in 3-D", robot_figure),
+    ]  # fmt: skip
+    for k, (file, title, build) in enumerate(jobs):
+        if progress is not None:
+            progress(file, k, len(jobs))
+        save_figure(build(), out / file)
+        made.append(PaperFigure(file, title))
+    return made
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _json_float(x: float) -> float | None:
+    return x if math.isfinite(x) else None
+
+
+def _finite(value: Any) -> Any:
+    """``value`` with non-finite floats replaced by None, recursively."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(v) for v in value]
+    if isinstance(value, np.floating):
+        return _finite(float(value))
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
