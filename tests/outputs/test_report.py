@@ -21,7 +21,7 @@ from hexdesign.outputs.report import (
     write_report,
 )
 
-EXAMPLES = Path(__file__).parents[1] / "src" / "hexdesign" / "examples"
+EXAMPLES = Path(__file__).parents[2] / "src" / "hexdesign" / "examples"
 DEMO = str(EXAMPLES / "demo.yaml")
 T0 = str(EXAMPLES / "merlet-trajectory0.yaml")
 
@@ -260,7 +260,7 @@ def test_cli_report_writes_the_directory(tmp_path, capsys):
         ["no-such-file.yaml"],
         [DEMO, "--tolerance", "3"],
         [DEMO, "--leg", "9"],
-        [str(Path(__file__).parent / "bad" / "alpha_boolean.yaml")],
+        [str(Path(__file__).parents[1] / "bad" / "alpha_boolean.yaml")],
     ],
 )
 def test_cli_report_bad_input_writes_nothing(args, tmp_path, capsys):
@@ -300,7 +300,7 @@ def test_cli_figures_regenerates_the_documentation_figures(tmp_path, capsys):
         assert name in out
     # every image the documentation shows comes from this command, except the
     # benchmark's scaling plot, which `python -m benchmarks` draws
-    docs = Path(__file__).parents[1] / "docs"
+    docs = Path(__file__).parents[2] / "docs"
     shown = set()
     for md in [*docs.glob("*.md"), docs.parent / "README.md"]:
         shown |= set(re.findall(r"images/([\w.-]+\.png)", md.read_text(encoding="utf-8")))

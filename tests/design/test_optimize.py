@@ -9,15 +9,15 @@ import numpy as np
 import pytest
 import shapely
 from matplotlib.contour import ContourSet
+from test_singularity import singular_problem
 
 import hexdesign
 from hexdesign.cli import main
 from hexdesign.design.indices import CRITERIA, Load, criterion_values
 from hexdesign.design.optimize import deepest_point, optimize_design, search_region
 from hexdesign.outputs.plotting import plot_criterion_map
-from test_singularity import singular_problem
 
-EXAMPLES = Path(__file__).parents[1] / "src" / "hexdesign" / "examples"
+EXAMPLES = Path(__file__).parents[2] / "src" / "hexdesign" / "examples"
 DEMO = str(EXAMPLES / "demo.yaml")
 T0 = str(EXAMPLES / "merlet-trajectory0.yaml")
 LOAD = Load(mass=10.0)

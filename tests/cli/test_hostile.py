@@ -33,7 +33,7 @@ from hexdesign.model.errors import ProblemTooLargeError
 from hexdesign.model.loading import MAX_DEPTH, MAX_FILE_BYTES
 from hexdesign.outputs import files as output
 
-TESTS = Path(__file__).parent
+TESTS = Path(__file__).parents[1]
 BAD = TESTS / "bad"
 EXPECTED: dict[str, dict[str, Any]] = yaml.safe_load((BAD / "EXPECTED.yaml").read_text())
 EXAMPLES = TESTS.parent / "src" / "hexdesign" / "examples"

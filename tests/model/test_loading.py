@@ -16,6 +16,7 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import hexdesign
 from hexdesign.model import loading
 from hexdesign.model.errors import ProblemError
 from hexdesign.model.loading import (
@@ -28,10 +29,10 @@ from hexdesign.model.loading import (
 )
 from hexdesign.model.problem import Cone, Interference, JointLimit, Problem, Window
 
-TESTS = Path(__file__).parent
+TESTS = Path(__file__).parents[1]
 DATA = TESTS / "data"
 BAD = TESTS / "bad"
-EXAMPLES = Path(loading.__file__).parent / "examples"
+EXAMPLES = Path(hexdesign.__file__).parent / "examples"
 
 ALPHA = [35, 145, 155, 265, 275, 25]
 BETA = [85, 95, 205, 215, 325, 335]
@@ -127,6 +128,8 @@ def test_tilted_and_degenerate_data() -> None:
 
 
 VALID_FILES = sorted([*DATA.glob("*.yaml"), *EXAMPLES.glob("*.yaml")])
+# The examples must be found (a wrong path here once emptied the list in silence).
+assert {p.stem for p in EXAMPLES.glob("*.yaml")} >= {"demo", "merlet-both"}, EXAMPLES
 
 
 @pytest.mark.parametrize("path", VALID_FILES, ids=lambda p: p.name)

@@ -14,8 +14,8 @@ import hexdesign
 from hexdesign.cli import main
 from hexdesign.design.choice import CIRCLE_POINTS, best_design, design_parts
 
-EXAMPLES = Path(__file__).parents[1] / "src" / "hexdesign" / "examples"
-DATA = Path(__file__).parent / "data"
+EXAMPLES = Path(__file__).parents[2] / "src" / "hexdesign" / "examples"
+DATA = Path(__file__).parents[1] / "data"
 DEMO = str(EXAMPLES / "demo.yaml")
 BOTH = str(EXAMPLES / "merlet-both.yaml")
 
@@ -251,7 +251,7 @@ def test_cli_design_empty_region_exits_1(capsys):
         ["design", DEMO, "--tolerance", "0.5"],
         ["design", DEMO, "--tolerance", "-1"],
         ["design"],
-        ["design", str(Path(__file__).parent / "bad" / "alpha_boolean.yaml")],
+        ["design", str(Path(__file__).parents[1] / "bad" / "alpha_boolean.yaml")],
     ],
 )
 def test_cli_design_bad_input_exits_2(argv, capsys):

@@ -12,7 +12,7 @@ import shapely
 
 from hexdesign.cli import main
 
-TESTS = Path(__file__).parent
+TESTS = Path(__file__).parents[1]
 BAD = TESTS / "bad"
 EXAMPLES = TESTS.parent / "src" / "hexdesign" / "examples"
 
