@@ -15,6 +15,7 @@ zero-thickness links.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -188,3 +189,21 @@ CASES: tuple[Case, ...] = (
     # above, not sufficient; it is what can be measured while joints are not implemented.
     _scaling(10_000, "length", (), target_time=1.5, target_memory_mb=500.0),
 )
+
+
+def engine_status(case: Case, problem: Any) -> tuple[Any, str]:
+    """Run the warm-up call; return (regions, '') or (None, why the case is skipped)."""
+    from hexdesign.model.errors import HexdesignError
+    from hexdesign.regions import allowable_region
+
+    try:
+        regions = allowable_region(problem)
+    except (HexdesignError, NotImplementedError) as exc:
+        return None, f"allowable_region raised {type(exc).__name__}: {exc}"
+    missing = [k for k in case.kinds if k not in regions.kinds]
+    if missing:
+        return None, (
+            f"the engine does not compute {', '.join(missing)} yet (left out of Regions.kinds: "
+            "its constraints/ module does not apply); measured once it lands"
+        )
+    return regions, ""

@@ -121,8 +121,7 @@ def _memory_main(case_id: str, limit_mb: float) -> int:
     import resource
     import tracemalloc
 
-    from benchmarks.cases import CASES
-    from benchmarks.run import engine_status
+    from benchmarks.cases import CASES, engine_status
     from hexdesign.regions import allowable_region
 
     limit = int(limit_mb * 2**20)

@@ -36,7 +36,7 @@ if __package__ in (None, ""):  # run as ``python benchmarks/run.py``
 
 import numpy as np
 
-from benchmarks.cases import CASES, Case
+from benchmarks.cases import CASES, Case, engine_status
 from benchmarks.measure import ROOT, memory_in_subprocess, startup_time, summarise, time_calls
 
 __all__ = ["main"]
@@ -54,24 +54,6 @@ QUICK_CASES = ("rays64-length", "rays10-length", "rays100-length", "rays10-lengt
 
 
 # ----------------------------------------------------------------------------- one case
-
-
-def engine_status(case: Case, problem: Any) -> tuple[Any, str]:
-    """Run the warm-up call; return (regions, '') or (None, why the case is skipped)."""
-    from hexdesign.model.errors import HexdesignError
-    from hexdesign.regions import allowable_region
-
-    try:
-        regions = allowable_region(problem)
-    except (HexdesignError, NotImplementedError) as exc:
-        return None, f"allowable_region raised {type(exc).__name__}: {exc}"
-    missing = [k for k in case.kinds if k not in regions.kinds]
-    if missing:
-        return None, (
-            f"the engine does not compute {', '.join(missing)} yet (left out of Regions.kinds: "
-            "its constraints/ module does not apply); measured once it lands"
-        )
-    return regions, ""
 
 
 def _region_info(regions: Any) -> dict[str, Any]:

@@ -592,8 +592,10 @@ def test_plot_robot_3d_highlights_the_two_closest_links(lam):
     from hexdesign.outputs.plotting import plot_robot_3d
 
     artists = plot_robot_3d(hexdesign.example_problem("thick-links"), 4.0, 17.0, lam=lam)
-    thick = [a for a in artists if hasattr(a, "get_linewidth") and a.get_label().startswith("leg ")]
-    assert len(thick) == 2
+    legs = [a for a in artists if a.get_label().startswith("leg ")]
+    assert len(legs) == 6
+    thick = [a for a in legs if a.get_linewidth() > 3.0]
+    assert len(thick) == 2 and all(a.get_color() == "tab:red" for a in thick)
     title = artists[0].axes.get_title()
     assert "closest" in title and ("worst pose" in title) == (lam is None)
     plt.close(artists[0].figure)

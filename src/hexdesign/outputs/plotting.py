@@ -9,7 +9,8 @@ from __future__ import annotations
 import io
 import os
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 import shapely
@@ -63,27 +64,22 @@ def _design_axes(ax: Axes, window: tuple[float, float, float, float], title: str
 def plot_geometry(
     geom: shapely.Geometry, ax: Axes | None = None, *, fill: bool = True, **kwargs: Any
 ) -> list[Any]:
-    """Draw a (Multi)Polygon: filled patches (``fill``) or outlines; returns the artists."""
-    from matplotlib.patches import PathPatch
-    from matplotlib.path import Path as MplPath
+    """Draw a (Multi)Polygon: filled patches (``fill``) or outlines; returns the artists.
+
+    One patch per polygon (holes included), from :func:`shapely.plotting.patch_from_polygon`;
+    parts that are not polygons (lines, points) and empty geometries draw nothing.
+    """
+    from shapely.plotting import patch_from_polygon
 
     ax = _axes(ax)
+    style = dict(kwargs)
+    if not fill:
+        style.setdefault("facecolor", "none")
     artists: list[Any] = []
     for poly in shapely.get_parts(geom):
         if poly.is_empty or poly.geom_type != "Polygon":
             continue
-        rings = [poly.exterior, *poly.interiors]
-        verts = np.concatenate([np.asarray(r.coords) for r in rings])
-        codes = np.concatenate(
-            [
-                [MplPath.MOVETO] + [MplPath.LINETO] * (len(r.coords) - 2) + [MplPath.CLOSEPOLY]
-                for r in rings
-            ]
-        )
-        style = dict(kwargs)
-        if not fill:
-            style.setdefault("facecolor", "none")
-        patch = PathPatch(MplPath(verts, codes), **style)
+        patch = patch_from_polygon(poly, **style)
         ax.add_patch(patch)
         artists.append(patch)
     return artists
@@ -547,25 +543,43 @@ def plot_workspace_cuts(
     return artists
 
 
+#: What :func:`plot_robot` can highlight.
+Highlight = Literal["interference"]
+
+
 def plot_robot(
     problem: Problem,
     R1: float,
     r1: float,
     *,
     trajectory: int = 0,
-    lam: float = 0.0,
+    lam: float | None = None,
+    highlight: Highlight | None = None,
     ax: Any = None,
 ) -> list[Any]:
-    """A 3-D view of the robot at one pose of a trajectory.
+    """A 3-D view of the robot ``(R1, r1)`` at one pose of a trajectory.
 
-    The pose is the point at the fraction ``lam`` (in [0, 1]) of the trajectory's
-    length along its path, at its orientation (for a one-segment trajectory, the
-    paper's ``lambda``). Draws the base polygon (the ``A_i`` in the order of
-    ``alpha_i``), the platform polygon (the ``B_i`` in the order of ``beta_i``), the
-    legs (one colour each, labelled with their lengths) and the path.
+    Draws the base polygon (the ``A_i`` in the order of ``alpha_i``), the platform
+    polygon (the ``B_i`` in the order of ``beta_i``), the legs (one colour each,
+    labelled with their lengths) and the path.
 
     Parameters
     ----------
+    problem
+        The robot and its trajectories.
+    R1, r1
+        The design, in the problem's length unit.
+    trajectory
+        Index of the trajectory (0-based, as in the problem file's list).
+    lam
+        The pose at this fraction (in [0, 1]) of the trajectory's length along its
+        path (for a one-segment trajectory, the paper's ``lambda``). Default: the
+        start, or with ``highlight`` the worst pose.
+    highlight
+        ``"interference"``: the two links closest to each other at the pose are drawn
+        thick and red, their closest points joined by a dotted line; without ``lam``
+        the pose is the worst one, where the clearance between two links is smallest
+        along the trajectory (from :func:`hexdesign.check_design`, certified).
     ax
         A 3-D axes (``projection="3d"``); default a new figure.
 
@@ -573,7 +587,8 @@ def plot_robot(
     -------
     list
         The base polygon's line, the platform's line, the legs' lines (in leg
-        order), then the path's line.
+        order), the path's line; with ``highlight``, then the closest points' line
+        and markers.
     """
     import matplotlib.pyplot as plt
 
@@ -583,50 +598,105 @@ def plot_robot(
         raise ValueError(
             f"trajectory: expected 0 to {len(problem.trajectories) - 1}, got {trajectory}"
         )
-    if not 0.0 <= lam <= 1.0:
+    if lam is not None and not 0.0 <= lam <= 1.0:
         raise ValueError(f"lam: expected a fraction in [0, 1], got {lam!r}")
+    if highlight not in (None, "interference"):
+        raise ValueError(f"highlight: expected None or 'interference', got {highlight!r}")
     if ax is None:
-        fig = plt.figure(figsize=(6.5, 6))
+        fig = plt.figure(figsize=(7, 6))
         ax = fig.add_subplot(projection="3d")
     elif not hasattr(ax, "zaxis"):
         raise ValueError("ax: expected a 3-D axes (projection='3d'), got a 2-D one")
     traj = problem.trajectories[trajectory]
     path = np.asarray(traj.path, float).reshape(-1, 3)
-    centre = _point_along(path, lam)
+    closest = None
+    if highlight is None:
+        centre = _point_along(path, 0.0 if lam is None else lam)
+    else:
+        centre, closest = _closest_links(problem, R1, r1, trajectory, lam)
     rot = matrix_from_euler(problem.euler, traj.orientation)
     A = R1 * base_directions(problem)
     B = centre + r1 * platform_directions(problem) @ rot.T
-    artists: list[Any] = []
-
-    def ring(points: Any, order: Any, **style: Any) -> Any:
-        loop = np.asarray(points)[[*order, order[0]]]
-        (line,) = ax.plot(loop[:, 0], loop[:, 1], loop[:, 2], **style)
-        return line
-
-    alpha = np.argsort([leg.alpha % 360 for leg in problem.legs])
-    beta = np.argsort([leg.beta % 360 for leg in problem.legs])
-    artists.append(ring(A, alpha, color="0.3", linewidth=2, label=f"base, R1 = {R1:.4g}"))
-    artists.append(ring(B, beta, color="black", linewidth=2, label=f"platform, r1 = {r1:.4g}"))
-    for i in range(len(problem.legs)):
-        length = float(np.linalg.norm(B[i] - A[i]))
-        (line,) = ax.plot(
-            [A[i, 0], B[i, 0]],
-            [A[i, 1], B[i, 1]],
-            [A[i, 2], B[i, 2]],
-            color=LEG_COLORS[i % len(LEG_COLORS)],
-            linewidth=2.5,
-            marker="o",
-            markersize=3,
-            label=f"leg {i + 1}: {length:.4g}",
-        )
-        artists.append(line)
+    hot = closest.legs if closest is not None else ()
+    artists = _draw_robot(ax, problem, R1, r1, A, B, hot)
     (line,) = ax.plot(
         path[:, 0], path[:, 1], path[:, 2], color="tab:gray", linestyle=":", linewidth=1.5,
         marker=".", label=traj.name or f"trajectories[{trajectory}]",
     )  # fmt: skip
     artists.append(line)
-    # Equal scales on the three axes: the box's sides in proportion to the ranges.
-    pts = np.concatenate([A, B, path])
+    if closest is not None and closest.item is not None:
+        i, j = closest.legs
+        P, Q = _closest_points(A[i], B[i], A[j], B[j])
+        artists += ax.plot([P[0], Q[0]], [P[1], Q[1]], [P[2], Q[2]], "k:", linewidth=1.5)
+        artists.append(ax.scatter(*np.stack([P, Q]).T, color="black", s=12))
+    _robot_axes(ax, np.concatenate([A, B, path]))
+    if closest is None:
+        psi, theta, phi = traj.orientation
+        title = (
+            f"robot at C = ({centre[0]:.3g}, {centre[1]:.3g}, {centre[2]:.3g}), "
+            f"orientation ({psi:g}, {theta:g}, {phi:g})"
+        )
+    else:
+        title = closest.title(R1, r1, traj.name or f"trajectories[{trajectory}]", lam)
+    ax.set_title(title, fontsize="medium" if closest is None else "small")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.05, 1.0), fontsize="x-small")
+    return artists
+
+
+def plot_robot_3d(
+    problem: Problem,
+    R1: float,
+    r1: float,
+    *,
+    trajectory: int = 0,
+    lam: float | None = None,
+    ax: Any = None,
+) -> list[Any]:
+    """:func:`plot_robot` with ``highlight="interference"``: the worst pose, closest links."""
+    return plot_robot(
+        problem, R1, r1, trajectory=trajectory, lam=lam, highlight="interference", ax=ax
+    )
+
+
+def _draw_robot(
+    ax: Any, problem: Problem, R1: float, r1: float, A: Any, B: Any, hot: Sequence[int]
+) -> list[Any]:
+    """The base and platform polygons and the legs; the legs in ``hot`` thick and red."""
+    artists: list[Any] = []
+    for pts, angles, style in (
+        (A, [leg.alpha for leg in problem.legs], {"color": "0.3", "label": f"base, R1 = {R1:.4g}"}),
+        (
+            B,
+            [leg.beta for leg in problem.legs],
+            {"color": "black", "label": f"platform, r1 = {r1:.4g}"},
+        ),
+    ):
+        order = np.argsort(np.asarray(angles, float) % 360.0, kind="stable")
+        loop = np.asarray(pts)[[*order, order[0]]]
+        (line,) = ax.plot(loop[:, 0], loop[:, 1], loop[:, 2], linewidth=2, **style)
+        artists.append(line)
+    for i in range(len(problem.legs)):
+        length = float(np.linalg.norm(B[i] - A[i]))
+        red = i in hot
+        (line,) = ax.plot(
+            [A[i, 0], B[i, 0]],
+            [A[i, 1], B[i, 1]],
+            [A[i, 2], B[i, 2]],
+            # highlighted legs red, the others grey; otherwise one colour a leg
+            color="tab:red" if red else ("0.6" if hot else LEG_COLORS[i % len(LEG_COLORS)]),
+            linewidth=3.5 if red else 2.0,
+            marker="o",
+            markersize=3,
+            label=f"leg {i + 1}: {length:.4g}",
+        )
+        artists.append(line)
+    return artists
+
+
+def _robot_axes(ax: Any, pts: Any) -> None:
+    """Equal scales on the three axes: the box's sides in proportion to the ranges."""
+    from matplotlib.ticker import MaxNLocator
+
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     mid = (lo + hi) / 2
     half = 0.55 * max(float(np.max(hi[:2] - lo[:2])), 1e-9)
@@ -636,36 +706,87 @@ def plot_robot(
     ax.set_ylim(mid[1] - half, mid[1] + half)
     ax.set_zlim(zlo - zpad, zhi + zpad)
     ax.set_box_aspect((2 * half, 2 * half, zhi - zlo + 2 * zpad))
-    from matplotlib.ticker import MaxNLocator
-
     ax.zaxis.set_major_locator(MaxNLocator(4))
     ax.set_xlabel("x")
     ax.set_ylabel("y")
     ax.set_zlabel("z")
-    psi, theta, phi = traj.orientation
-    ax.set_title(
-        f"robot at C = ({centre[0]:.3g}, {centre[1]:.3g}, {centre[2]:.3g}), "
-        f"orientation ({psi:g}, {theta:g}, {phi:g})",
-        fontsize="medium",
-    )
-    ax.legend(loc="upper left", bbox_to_anchor=(1.05, 1.0), fontsize="x-small")
-    return artists
+
+
+@dataclass(frozen=True)
+class _Closest:
+    """The pair of links closest to each other at a pose, from the interference check."""
+
+    item: Any  # the check's worst item (None for fewer than two legs)
+    legs: tuple[int, int]  # 0-based, (-1, -1) without an item
+    segment: int  # 0-based, of the whole path
+    lam: float
+
+    def title(self, R1: float, r1: float, name: str, lam: float | None) -> str:
+        if self.item is None:
+            return f"R1 = {R1:g}, r1 = {r1:g}"
+        worst = self.item
+        pair = f"legs {worst.legs[0]} and {worst.legs[1]}"
+        if worst.value < 0.0:
+            what = f"{pair} cross, {-worst.value:.3g} from the nearest link end"
+        elif worst.limit > 0.0:
+            relation = "<" if not worst.ok else ">="
+            what = f"{pair} closest: clearance {worst.value:.3g} {relation} d = {worst.limit:g}"
+        else:
+            what = f"{pair} closest: clearance {worst.value:.3g}"
+        where = f"pose at {lam:g} of the path" if lam is not None else "worst pose"
+        return (
+            f"R1 = {R1:g}, r1 = {r1:g}: {what}\n"
+            f"{where} on {name}, segment {self.segment + 1}, lambda = {self.lam:.3g}"
+        )
+
+
+def _closest_links(
+    problem: Problem, R1: float, r1: float, trajectory: int, lam: float | None
+) -> tuple[Any, _Closest]:
+    """The pose (the worst one, or at ``lam`` of the path) and the closest pair of links there."""
+    import dataclasses
+
+    from hexdesign.check import check_design
+    from hexdesign.model.problem import Interference
+
+    traj = problem.trajectories[trajectory]
+    path = np.asarray(traj.path, float).reshape(-1, 3)
+    if lam is not None:
+        centre = _point_along(path, lam)
+        segment, local = _segment_at(path, lam)
+        here = (float(centre[0]), float(centre[1]), float(centre[2]))
+        traj = Trajectory(path=(here,), orientation=traj.orientation, name=traj.name)
+    interference = problem.interference or Interference(0.0)
+    one = dataclasses.replace(problem, trajectories=(traj,), interference=interference)
+    worst = check_design(one, R1, r1, kinds=("interference",)).worst
+    if lam is None:
+        segment, local = (worst.segment, worst.where.lam) if worst is not None else (0, 0.0)
+        segs = path if len(path) > 1 else np.vstack([path, path])
+        centre = segs[segment] + local * (segs[segment + 1] - segs[segment])
+    legs = (worst.legs[0] - 1, worst.legs[1] - 1) if worst is not None else (-1, -1)
+    return centre, _Closest(worst, legs, segment, local)
+
+
+def _segment_at(path: Any, lam: float) -> tuple[int, float]:
+    """The segment (0-based) and its lambda at the fraction ``lam`` of the path's length."""
+    if len(path) == 1:
+        return 0, 0.0
+    steps = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    total = float(steps.sum())
+    if total == 0.0:
+        return 0, 0.0
+    ends = np.cumsum(steps)
+    k = min(int(np.searchsorted(ends, lam * total)), len(steps) - 1)
+    before = ends[k] - steps[k]
+    return k, 0.0 if steps[k] == 0.0 else min(max((lam * total - before) / steps[k], 0.0), 1.0)
 
 
 def _point_along(path: Any, lam: float) -> Any:
     """The point at the fraction ``lam`` of the polyline's length."""
     if len(path) == 1:
         return path[0]
-    steps = np.linalg.norm(np.diff(path, axis=0), axis=1)
-    total = float(steps.sum())
-    if total == 0.0:
-        return path[0]
-    target = lam * total
-    ends = np.cumsum(steps)
-    k = min(int(np.searchsorted(ends, target)), len(steps) - 1)
-    before = ends[k] - steps[k]
-    t = 0.0 if steps[k] == 0.0 else (target - before) / steps[k]
-    return path[k] + min(max(t, 0.0), 1.0) * (path[k + 1] - path[k])
+    k, local = _segment_at(path, lam)
+    return path[k] + local * (path[k + 1] - path[k])
 
 
 def plot_trajectory_regions(
@@ -757,23 +878,6 @@ def plot_boundary_attribution(
 # --------------------------------------------------------------------------- criterion maps
 
 
-def _geometry_path(geom: shapely.Geometry) -> Any:
-    """A matplotlib Path of every polygon of ``geom`` (holes included), or None if empty."""
-    from matplotlib.path import Path as MplPath
-
-    verts, codes = [], []
-    for poly in shapely.get_parts(geom):
-        if poly.is_empty or poly.geom_type != "Polygon":
-            continue
-        for ring in (poly.exterior, *poly.interiors):
-            xy = np.asarray(ring.coords)
-            verts.append(xy)
-            codes.append([MplPath.MOVETO] + [MplPath.LINETO] * (len(xy) - 2) + [MplPath.CLOSEPOLY])
-    if not verts:
-        return None
-    return MplPath(np.concatenate(verts), np.concatenate(codes))
-
-
 def plot_criterion_map(
     problem: Problem,
     criterion: str,
@@ -828,9 +932,7 @@ def plot_criterion_map(
         The artists: the contour set, the region's outline patches, the markers
         and the colour bar (when drawn). An empty region draws no map.
     """
-    from matplotlib.patches import PathPatch
-
-    from hexdesign.design.indices import CRITERIA, criterion_values
+    from hexdesign.design.indices import CRITERIA
 
     if criterion not in CRITERIA:
         raise ValueError(f"criterion: expected one of {tuple(CRITERIA)}, got {criterion!r}")
@@ -851,29 +953,63 @@ def plot_criterion_map(
         window = problem.window.bounds if problem.window else (0.0, 0.0, 1.0, 1.0)
         _design_axes(ax, window, title + " - empty region")
         return artists
-    x0, y0, x1, y1 = region.bounds
-    size = max(x1 - x0, y1 - y0)
-    step = size / (resolution - 1)
-    # Half a step off the region's bounds: R1 = 0 and r1 = 0, often bounds, are singular.
-    gx = np.arange(x0 - step / 2, x1 + step, step)
-    gy = np.arange(y0 - step / 2, y1 + step, step)
-    X, Y = np.meshgrid(gx, gy)
-    values = criterion_values(
+    X, Y, values = _criterion_grid(
         problem,
-        np.stack([X.ravel(), Y.ravel()], axis=-1),
         criterion,
+        region,
+        resolution,
         load=load,
         sensor_error=sensor_error,
         actuator_speed=actuator_speed,
         characteristic_length=characteristic_length,
         samples=samples,
-    ).reshape(X.shape)
-    values = np.where(np.isfinite(values), values, np.nan)
+    )
     inside = shapely.contains_xy(region, X, Y) & np.isfinite(values)
     pool = values[inside] if inside.any() else values[np.isfinite(values)]
+    x0, y0, x1, y1 = region.bounds
     if pool.size == 0:
         _design_axes(ax, (x0, y0, x1, y1), title + " - singular everywhere")
         return artists
+    bounds, norm = _contour_levels(pool, levels)
+    contour = ax.contourf(X, Y, values, levels=bounds, norm=norm, cmap=cmap, extend="both")
+    from shapely.plotting import patch_from_polygon
+
+    from hexdesign.sets.geoms import polygonal
+
+    contour.set_clip_path(
+        patch_from_polygon(polygonal(region), transform=ax.transData, facecolor="none")
+    )
+    artists.append(contour)
+    artists += plot_geometry(region, ax, fill=False, edgecolor="black", linewidth=1.2)
+    artists += _mark_designs(ax, designs or {})
+    pad = 0.05 * max(x1 - x0, y1 - y0)
+    _design_axes(ax, (x0 - pad, y0 - pad, x1 + pad, y1 + pad), title)
+    if colorbar:
+        label = f"{criterion}: {description}"
+        artists.append(ax.figure.colorbar(contour, ax=ax, label=label, format="%.3g"))
+    return artists
+
+
+def _criterion_grid(
+    problem: Problem, criterion: str, region: shapely.Geometry, resolution: int, **options: Any
+) -> tuple[Any, Any, Any]:
+    """The criterion on a grid over ``region``'s bounds: ``X, Y, values`` (NaN where singular)."""
+    from hexdesign.design.indices import criterion_values
+
+    x0, y0, x1, y1 = region.bounds
+    step = max(x1 - x0, y1 - y0) / (resolution - 1)
+    # Half a step off the region's bounds: R1 = 0 and r1 = 0, often bounds, are singular.
+    gx = np.arange(x0 - step / 2, x1 + step, step)
+    gy = np.arange(y0 - step / 2, y1 + step, step)
+    X, Y = np.meshgrid(gx, gy)
+    values = criterion_values(
+        problem, np.stack([X.ravel(), Y.ravel()], axis=-1), criterion, **options
+    ).reshape(X.shape)
+    return X, Y, np.where(np.isfinite(values), values, np.nan)
+
+
+def _contour_levels(pool: Any, levels: int) -> tuple[Any, Any]:
+    """Contour bounds between the smallest and largest value, logarithmic over a factor 20."""
     lo, hi = float(np.min(pool)), float(np.max(pool))
     if hi <= lo:
         hi = lo + max(abs(lo), 1.0) * 1e-9
@@ -881,15 +1017,14 @@ def plot_criterion_map(
     if lo > 0 and hi / lo > 20:
         from matplotlib.colors import LogNorm
 
-        bounds, norm = np.geomspace(lo, hi, levels + 1), LogNorm(lo, hi)
-    else:
-        bounds, norm = np.linspace(lo, hi, levels + 1), None
-    contour = ax.contourf(X, Y, values, levels=bounds, norm=norm, cmap=cmap, extend="both")
-    clip = PathPatch(_geometry_path(region), transform=ax.transData, facecolor="none")
-    contour.set_clip_path(clip)
-    artists.append(contour)
-    artists += plot_geometry(region, ax, fill=False, edgecolor="black", linewidth=1.2)
-    for (label, (r, s)), marker in zip((designs or {}).items(), "*oDsv^", strict=False):
+        return np.geomspace(lo, hi, levels + 1), LogNorm(lo, hi)
+    return np.linspace(lo, hi, levels + 1), None
+
+
+def _mark_designs(ax: Axes, designs: dict[str, tuple[float, float]]) -> list[Any]:
+    """One white marker per labelled design, and a legend when there are any."""
+    artists: list[Any] = []
+    for (label, (r, s)), marker in zip(designs.items(), "*oDsv^", strict=False):
         artists += ax.plot(
             [r],
             [s],
@@ -902,11 +1037,6 @@ def plot_criterion_map(
         )
     if designs:
         ax.legend(loc="upper right", fontsize="small")
-    pad = 0.05 * size
-    _design_axes(ax, (x0 - pad, y0 - pad, x1 + pad, y1 + pad), title)
-    if colorbar:
-        label = f"{criterion}: {description}"
-        artists.append(ax.figure.colorbar(contour, ax=ax, label=label, format="%.3g"))
     return artists
 
 
@@ -976,129 +1106,6 @@ def plot_interference_region(
     _design_axes(ax, window, f"Link {leg + 1} interferes with another link\n({kind}; {names})")
     if artists:
         ax.legend(loc="upper right", fontsize="small")
-    return artists
-
-
-def plot_robot_3d(
-    problem: Problem,
-    R1: float,
-    r1: float,
-    *,
-    trajectory: int = 0,
-    lam: float | None = None,
-    ax: Any = None,
-) -> list[Any]:
-    """The robot ``(R1, r1)`` at its worst pose on one trajectory, the two closest links highlighted.
-
-    The worst pose is where the clearance between two links is smallest along
-    ``problem.trajectories[trajectory]`` (from :func:`hexdesign.check_design`, certified);
-    ``lam`` in [0, 1] instead picks the pose at that fraction of the path (segment
-    ``floor(lam * n)`` of ``n``) and highlights the closest links there. The closest points
-    of the two links are joined by a dotted line. ``ax`` must be a 3-D axes (a new figure
-    when None).
-    """
-    import dataclasses
-
-    import matplotlib.pyplot as plt
-
-    from hexdesign.check import check_design
-    from hexdesign.geometry import base_directions, matrix_from_euler, platform_directions
-    from hexdesign.model.problem import Interference
-
-    if not 0 <= trajectory < len(problem.trajectories):
-        raise ValueError(
-            f"trajectory: expected an index in [0, {len(problem.trajectories) - 1}], got {trajectory!r}"
-        )
-    traj = problem.trajectories[trajectory]
-    path = np.asarray(traj.path, float).reshape(-1, 3)
-    interference = problem.interference or Interference(0.0)
-    on_path: tuple[int, float] = (0, 0.0)  # segment of the whole path and lambda on it
-    if lam is not None:
-        if not 0.0 <= lam <= 1.0:
-            raise ValueError(f"lam: expected a number in [0, 1], got {lam!r}")
-        n_seg = max(len(path) - 1, 1)
-        k = min(int(lam * n_seg), n_seg - 1)
-        local = lam * n_seg - k
-        on_path = (k, local)
-        end = path[min(k + 1, len(path) - 1)]
-        pose = path[k] + local * (end - path[k])
-        here = (float(pose[0]), float(pose[1]), float(pose[2]))
-        traj = Trajectory(path=(here,), orientation=traj.orientation, name=traj.name)
-    one = dataclasses.replace(problem, trajectories=(traj,), interference=interference)
-    verdict = check_design(one, R1, r1, kinds=("interference",))
-    worst = verdict.worst
-    segs = np.asarray(traj.path, float).reshape(-1, 3)
-    if worst is not None:
-        k = worst.segment
-        at = worst.where.lam
-        closest = (worst.legs[0] - 1, worst.legs[1] - 1)
-    else:  # a single leg: nothing to compare
-        k, at, closest = 0, 0.0, (-1, -1)
-    start = segs[k]
-    end = segs[min(k + 1, len(segs) - 1)]
-    centre = start + at * (end - start)
-    rot = matrix_from_euler(problem.euler, traj.orientation)
-    A = R1 * base_directions(problem)
-    B = centre + r1 * platform_directions(problem) @ rot.T
-
-    if ax is None:
-        fig = plt.figure(figsize=(7, 6))
-        ax = fig.add_subplot(projection="3d")
-    artists: list[Any] = []
-    alpha = np.asarray([leg.alpha for leg in problem.legs], float) % 360.0
-    beta = np.asarray([leg.beta for leg in problem.legs], float) % 360.0
-    for pts, angles, color, label in ((A, alpha, "0.3", "base"), (B, beta, "tab:blue", "platform")):
-        order = np.argsort(angles, kind="stable")
-        ring = np.vstack([pts[order], pts[order[:1]]])
-        artists += ax.plot(
-            ring[:, 0], ring[:, 1], ring[:, 2], color=color, linewidth=1.0, label=label
-        )
-    for i in range(len(A)):
-        hot = i in closest
-        artists += ax.plot(
-            [A[i, 0], B[i, 0]], [A[i, 1], B[i, 1]], [A[i, 2], B[i, 2]],
-            color="tab:red" if hot else "0.55", linewidth=3.0 if hot else 1.4,
-            label=f"leg {i + 1}" if hot else "_nolegend_",
-        )  # fmt: skip
-    if worst is not None:
-        i, j = closest
-        P, Q = _closest_points(A[i], B[i], A[j], B[j])
-        artists += ax.plot([P[0], Q[0]], [P[1], Q[1]], [P[2], Q[2]], "k:", linewidth=1.5)
-        artists.append(ax.scatter(*np.stack([P, Q]).T, color="black", s=12))
-    whole = np.asarray(problem.trajectories[trajectory].path, float).reshape(-1, 3)
-    artists += ax.plot(
-        whole[:, 0], whole[:, 1], whole[:, 2], color="tab:green", linewidth=1.0, label="path"
-    )
-    artists.append(ax.scatter(*centre, color="tab:green", s=20))
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
-    ax.set_zlabel("z")
-    everything = np.vstack([A, B, whole])
-    lo, hi = everything.min(axis=0), everything.max(axis=0)
-    mid, half = (lo + hi) / 2, max(float(np.max(hi - lo)) / 2, 1e-9)
-    ax.set_xlim(mid[0] - half, mid[0] + half)
-    ax.set_ylim(mid[1] - half, mid[1] + half)
-    ax.set_zlim(mid[2] - half, mid[2] + half)
-    if worst is not None:
-        pair = f"legs {worst.legs[0]} and {worst.legs[1]}"
-        if worst.value < 0.0:
-            what = f"{pair} cross, {-worst.value:.3g} from the nearest link end"
-        elif worst.limit > 0.0:
-            relation = "<" if not worst.ok else ">="
-            what = f"{pair} closest: clearance {worst.value:.3g} {relation} d = {worst.limit:g}"
-        else:
-            what = f"{pair} closest: clearance {worst.value:.3g}"
-        seg_k, seg_lam = on_path if lam is not None else (k, at)
-        where = f"pose at {lam:g} of the path" if lam is not None else "worst pose"
-        title = (
-            f"R1 = {R1:g}, r1 = {r1:g}: {what}\n"
-            f"{where} on {traj.name or f'trajectories[{trajectory}]'}, "
-            f"segment {seg_k}, lambda = {seg_lam:.3g}"
-        )
-    else:
-        title = f"R1 = {R1:g}, r1 = {r1:g}"
-    ax.set_title(title, fontsize="small")
-    ax.legend(loc="upper left", fontsize="small")
     return artists
 
 
