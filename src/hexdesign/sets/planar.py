@@ -333,6 +333,59 @@ def quadratic_set_family(
     if len(sides) != len(rho2s):
         raise ValueError(f"{len(sides)} bounds for {len(rho2s)} radii")
     radii = [np.broadcast_to(np.asarray(rho2, float), (n,)) for rho2 in rho2s]
+    q = _classify_quadratic(L, m)
+    strips = _strip_family(q, radii, sides, window, eps)
+    # Ellipses: the sets of rank two, and the strips that are ellipses after all.
+    is_ell = q.rank2.copy()
+    for fall in strips.redo:
+        is_ell[strips.index[fall]] = True
+    ell = np.flatnonzero(is_ell)
+    lam, k0, center = _ellipse_centres(q, ell)
+    axes = np.stack([q.v_small, q.v_big], axis=2)  # columns, ascending eigenvalues
+    out = []
+    for j, rho2 in enumerate(radii):
+        kind = np.full(n, _EMPTY, dtype=np.int8)
+        semi = np.ones((n, 2))
+        lo = np.full(n, np.inf)
+        hi = np.full(n, -np.inf)
+        strip = strips.index
+        if len(strip):
+            disc, fall = strips.discs[j], strips.redo[j]
+            ok = (disc > 0.0) & ~fall
+            root = np.sqrt(np.maximum(disc, 0.0))
+            lo[strip] = np.where(ok, (-strips.gt - root) / strips.lam1, np.inf)
+            hi[strip] = np.where(ok, (-strips.gt + root) / strips.lam1, -np.inf)
+            kind[strip[ok]] = _STRIP
+        if len(ell):
+            mine = q.rank2[ell]  # the ellipses of this radius (others of ell: its strips)
+            if len(strip):
+                mine = mine.copy()
+                mine[np.searchsorted(ell, strip[strips.redo[j]])] = True
+            k = k0 + rho2[ell]
+            kind[ell[mine & (k > 0.0)]] = _ELLIPSE
+            semi[ell[mine]] = np.sqrt(np.maximum(k[mine], 0.0)[:, None] / lam[mine])
+        kind[q.rank0 & (q.mm - rho2 <= 0.0)] = _ALL
+        out.append(QuadraticSets(kind, center, axes, semi, Strips(strips.u, lo, hi)))
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class _Classified:
+    """``Q = L^T L`` in closed form: eigenvalues, eigenvectors, ranks, ``g = L^T m``, ``|m|^2``."""
+
+    lam_big: FloatArray
+    lam_small: FloatArray
+    v_big: FloatArray  # (n, 2)
+    v_small: FloatArray  # (n, 2)
+    rank0: NDArray[np.bool_]
+    rank1: NDArray[np.bool_]
+    rank2: NDArray[np.bool_]
+    g: FloatArray  # (n, 2)
+    mm: FloatArray
+
+
+def _classify_quadratic(L: FloatArray, m: FloatArray) -> _Classified:
+    """The eigen-decomposition and rank of ``L^T L`` for each set of the batch."""
     l0, l1 = L[:, :, 0], L[:, :, 1]
     # Row-wise dot products (einsum's plain reduction: faster than sum of products).
     a = np.einsum("nk,nk->n", l0, l0)
@@ -364,99 +417,100 @@ def quadratic_set_family(
     # L is dimensionless (columns of unit vectors, or their projections): an
     # absolute threshold on its squared singular values (rank0 above) is meaningful.
     rank1 = ~rank2 & ~rank0
-    axes = np.stack([v_small, v_big], axis=2)  # columns, ascending eigenvalues
+    return _Classified(lam_big, lam_small, v_big, v_small, rank0, rank1, rank2, g, mm)
 
-    # Strips: lam1 t^2 + 2 gt t + c + q* <= 0 with t = v . x (see the docstring).
+
+@dataclass(frozen=True)
+class _StripFamily:
+    """The sets of rank one as strips ``lam1 t^2 + 2 gt t + c + q* <= 0``, ``t = u . x``."""
+
+    index: NDArray[np.intp]  # which sets of the batch
+    u: FloatArray  # (n, 2) strip directions (first axis for the others)
+    gt: FloatArray
+    lam1: FloatArray
+    discs: list[FloatArray]  # per radius: the discriminant of each strip
+    redo: list[NDArray[np.bool_]]  # per radius: the strips that are ellipses after all
+
+
+def _strip_family(
+    q: _Classified,
+    radii: list[FloatArray],
+    sides: tuple[Bound, ...],
+    window: tuple[float, float, float, float] | None,
+    eps: float | None,
+) -> _StripFamily:
+    """The strips of rank-one sets for every radius, with their bound (see the docstring)."""
+    n = len(q.mm)
     u = np.zeros((n, 2))
     u[:, 0] = 1.0
-    strip = np.flatnonzero(rank1)
-    discs: list[FloatArray] = []  # per radius: the discriminant of each strip
-    redo: list[NDArray[np.bool_]] = []  # per radius: the strips that are ellipses after all
-    if len(strip):
-        v = v_big[strip]
-        lam1 = lam_big[strip]
-        gt = v[:, 0] * g[strip, 0] + v[:, 1] * g[strip, 1]
-        u[strip] = v
-        q_lo = q_hi = np.zeros(len(strip))
+    strip = np.flatnonzero(q.rank1)
+    discs: list[FloatArray] = []
+    redo: list[NDArray[np.bool_]] = []
+    if not len(strip):
+        return _StripFamily(strip, u, np.zeros(0), np.zeros(0), discs, redo)
+    g = q.g
+    v = q.v_big[strip]
+    lam1 = q.lam_big[strip]
+    gt = v[:, 0] * g[strip, 0] + v[:, 1] * g[strip, 1]
+    u[strip] = v
+    q_lo = q_hi = np.zeros(len(strip))
+    if window is not None:
+        # The range of q over the window's t_s: a convex parabola's ends and vertex.
+        xmin, ymin, xmax, ymax = window
+        cx = np.array([xmin, xmax, xmax, xmin])
+        cy = np.array([ymin, ymin, ymax, ymax])
+        vs, ls = q.v_small[strip], q.lam_small[strip]
+        gs = vs[:, 0] * g[strip, 0] + vs[:, 1] * g[strip, 1]
+        ts = vs[:, 0:1] * cx + vs[:, 1:2] * cy
+        s0, s1 = ts.min(axis=1), ts.max(axis=1)
+        with np.errstate(divide="ignore", over="ignore"):
+            tv = np.divide(-gs, ls, out=np.where(gs > 0.0, -np.inf, np.inf), where=ls > 0.0)
+        tv = np.clip(tv, s0, s1)
+        q0, q1, qv = (ls * s0 + 2 * gs) * s0, (ls * s1 + 2 * gs) * s1, (ls * tv + 2 * gs) * tv
+        q_hi = np.maximum(q0, q1)
+        q_lo = np.minimum(np.minimum(q0, q1), qv)
+        far = float(np.sqrt(np.max(cx * cx + cy * cy)))
+        size = q.mm[strip] + far * (2.0 * np.abs(gt) + lam1 * far)
+        reach = float(np.hypot(xmax - xmin, ymax - ymin))  # as in strip_polygons
+    for rho2, bound in zip(radii, sides, strict=True):
+        c = q.mm[strip] - rho2[strip]
+        disc_lo = gt**2 - lam1 * (c + q_lo)  # the widest strip
+        disc_hi = gt**2 - lam1 * (c + q_hi)  # the narrowest
+        disc = disc_hi
+        fall = np.zeros(len(strip), dtype=bool)
         if window is not None:
-            # The range of q over the window's t_s: a convex parabola's ends and vertex.
-            xmin, ymin, xmax, ymax = window
-            cx = np.array([xmin, xmax, xmax, xmin])
-            cy = np.array([ymin, ymin, ymax, ymax])
-            vs, ls = v_small[strip], lam_small[strip]
-            gs = vs[:, 0] * g[strip, 0] + vs[:, 1] * g[strip, 1]
-            ts = vs[:, 0:1] * cx + vs[:, 1:2] * cy
-            s0, s1 = ts.min(axis=1), ts.max(axis=1)
-            with np.errstate(divide="ignore", over="ignore"):
-                tv = np.divide(-gs, ls, out=np.where(gs > 0.0, -np.inf, np.inf), where=ls > 0.0)
-            tv = np.clip(tv, s0, s1)
-            q0, q1, qv = (ls * s0 + 2 * gs) * s0, (ls * s1 + 2 * gs) * s1, (ls * tv + 2 * gs) * tv
-            q_hi = np.maximum(q0, q1)
-            q_lo = np.minimum(np.minimum(q0, q1), qv)
-            far = float(np.sqrt(np.max(cx * cx + cy * cy)))
-            size = mm[strip] + far * (2.0 * np.abs(gt) + lam1 * far)
-            reach = float(np.hypot(xmax - xmin, ymax - ymin))  # as in strip_polygons
-        for rho2, bound in zip(radii, sides, strict=True):
-            c = mm[strip] - rho2[strip]
-            disc_lo = gt**2 - lam1 * (c + q_lo)  # the widest strip
-            disc_hi = gt**2 - lam1 * (c + q_hi)  # the narrowest
-            disc = disc_hi
-            fall = np.zeros(len(strip), dtype=bool)
-            if window is not None:
-                assert eps is not None
-                w_lo = np.sqrt(np.maximum(disc_lo, 0.0)) / lam1
-                h = w_lo - np.sqrt(np.maximum(disc_hi, 0.0)) / lam1
-                exact = q_hi - q_lo <= _EXACT * (size + np.abs(rho2[strip]))
-                if bound == "outer":  # past a tip, unless strip_polygons drops it as thin
-                    h = np.where((disc_hi <= 0.0) & (2.0 * w_lo > _THIN * reach), np.inf, h)
-                    disc = np.where(exact, disc_hi, disc_lo)
-                fall = ~exact & (h > eps) & (ls > 0.0)
-            discs.append(disc)
-            redo.append(fall)
+            assert eps is not None
+            w_lo = np.sqrt(np.maximum(disc_lo, 0.0)) / lam1
+            h = w_lo - np.sqrt(np.maximum(disc_hi, 0.0)) / lam1
+            exact = q_hi - q_lo <= _EXACT * (size + np.abs(rho2[strip]))
+            if bound == "outer":  # past a tip, unless strip_polygons drops it as thin
+                h = np.where((disc_hi <= 0.0) & (2.0 * w_lo > _THIN * reach), np.inf, h)
+                disc = np.where(exact, disc_hi, disc_lo)
+            fall = ~exact & (h > eps) & (ls > 0.0)
+        discs.append(disc)
+        redo.append(fall)
+    return _StripFamily(strip, u, gt, lam1, discs, redo)
 
-    # Ellipses: (x - x0)^T Q (x - x0) <= k, with k = x0^T Q x0 - |m|^2 + rho2.
-    is_ell = rank2.copy()
-    for fall in redo:
-        is_ell[strip[fall]] = True
-    center = np.zeros((n, 2))
-    ell = np.flatnonzero(is_ell)
-    if len(ell):
-        lam = np.stack([lam_small[ell], lam_big[ell]], axis=1)
-        gi = g[ell]
-        vs, vb = v_small[ell], v_big[ell]
-        # Two-term dot products written out: np.sum over a short axis is slow.
-        gl = np.stack(
-            [vs[:, 0] * gi[:, 0] + vs[:, 1] * gi[:, 1], vb[:, 0] * gi[:, 0] + vb[:, 1] * gi[:, 1]],
-            axis=1,
-        )
-        x0_local = -gl / lam
-        k0 = lam[:, 0] * x0_local[:, 0] ** 2 + lam[:, 1] * x0_local[:, 1] ** 2 - mm[ell]
-        center[ell] = x0_local[:, 0:1] * vs + x0_local[:, 1:2] * vb
 
-    out = []
-    for j, rho2 in enumerate(radii):
-        kind = np.full(n, _EMPTY, dtype=np.int8)
-        semi = np.ones((n, 2))
-        lo = np.full(n, np.inf)
-        hi = np.full(n, -np.inf)
-        if len(strip):
-            disc, fall = discs[j], redo[j]
-            ok = (disc > 0.0) & ~fall
-            root = np.sqrt(np.maximum(disc, 0.0))
-            lo[strip] = np.where(ok, (-gt - root) / lam1, np.inf)
-            hi[strip] = np.where(ok, (-gt + root) / lam1, -np.inf)
-            kind[strip[ok]] = _STRIP
-        if len(ell):
-            mine = rank2[ell]  # the ellipses of this radius (others of ell: its strips)
-            if len(strip):
-                mine = mine.copy()
-                mine[np.searchsorted(ell, strip[redo[j]])] = True
-            k = k0 + rho2[ell]
-            kind[ell[mine & (k > 0.0)]] = _ELLIPSE
-            semi[ell[mine]] = np.sqrt(np.maximum(k[mine], 0.0)[:, None] / lam[mine])
-        kind[rank0 & (mm - rho2 <= 0.0)] = _ALL
-        out.append(QuadraticSets(kind, center, axes, semi, Strips(u, lo, hi)))
-    return tuple(out)
+def _ellipse_centres(
+    q: _Classified, ell: NDArray[np.intp]
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Ellipses ``(x - x0)^T Q (x - x0) <= k``, ``k = k0 + rho2``: eigenvalues, ``k0``, centres."""
+    center = np.zeros((len(q.mm), 2))
+    if not len(ell):
+        return np.zeros((0, 2)), np.zeros(0), center
+    lam = np.stack([q.lam_small[ell], q.lam_big[ell]], axis=1)
+    gi = q.g[ell]
+    vs, vb = q.v_small[ell], q.v_big[ell]
+    # Two-term dot products written out: np.sum over a short axis is slow.
+    gl = np.stack(
+        [vs[:, 0] * gi[:, 0] + vs[:, 1] * gi[:, 1], vb[:, 0] * gi[:, 0] + vb[:, 1] * gi[:, 1]],
+        axis=1,
+    )
+    x0_local = -gl / lam
+    k0 = lam[:, 0] * x0_local[:, 0] ** 2 + lam[:, 1] * x0_local[:, 1] ** 2 - q.mm[ell]
+    center[ell] = x0_local[:, 0:1] * vs + x0_local[:, 1:2] * vb
+    return lam, k0, center
 
 
 def strip_polygons(
