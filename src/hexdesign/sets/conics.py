@@ -115,7 +115,7 @@ distance from every misclassified design to the boundary is.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 import shapely
@@ -791,124 +791,193 @@ def _sample(
     xmin, ymin, xmax, ymax = window
     slack = 1e-9 * max(xmax - xmin, ymax - ymin)
     arcs = np.flatnonzero(sections.kind == _ARC)
-    pieces_rows: list[NDArray[np.intp]] = []
-    pieces_a: list[FloatArray] = []
-    pieces_P: list[FloatArray] = []
-    pieces_Q: list[FloatArray] = []
+    pieces = _Pieces([], [], [], [])
     if len(arcs):
-        k0 = _START
-        frac = np.linspace(-1.0, 1.0, k0 + 1)
-        phi = sections.half_range[arcs, None] * frac[None, :]  # (m, k0 + 1)
-        rows_all = np.repeat(arcs, k0 + 1)
-        P, T, tl, ps = sections.evaluate(rows_all, phi.ravel())
-        P = P.reshape(len(arcs), k0 + 1, 2)
-        T = T.reshape(len(arcs), k0 + 1, 2)
-        tl = tl.reshape(len(arcs), k0 + 1)
-        ps = ps.reshape(len(arcs), k0 + 1)
-        rows = np.repeat(arcs, k0)
-        a = phi[:, :-1].ravel()
-        b = phi[:, 1:].ravel()
-        Pa, Ta = P[:, :-1].reshape(-1, 2), T[:, :-1].reshape(-1, 2)
-        Pb, Tb = P[:, 1:].reshape(-1, 2), T[:, 1:].reshape(-1, 2)
-        ta, tb = tl[:, :-1].ravel(), tl[:, 1:].ravel()
-        pa, pb = ps[:, :-1].ravel(), ps[:, 1:].ravel()
+        iv, last = _first_intervals(sections, arcs)
         # The closing vertex of each arc: its last point.
-        pieces_rows.append(arcs)
-        pieces_a.append(sections.half_range[arcs] + 1.0)  # sorts after every interval start
-        pieces_P.append(P[:, -1])
-        pieces_Q.append(np.full((len(arcs), 2), np.nan))
-        centre_w = np.array([0.5 * (xmin + xmax), 0.5 * (ymin + ymax)])
-        half_w = np.array([0.5 * (xmax - xmin), 0.5 * (ymax - ymin)])
+        pieces.add(arcs, sections.half_range[arcs] + 1.0, last, np.full((len(arcs), 2), np.nan))
         for _ in range(_MAX_ROUNDS):
-            Q, h, valid = _triangles(Pa, Ta, Pb, Tb, sections.sign[rows])
-            off = sections.apex[rows]
-            lo = np.minimum(np.minimum(Pa, Pb), Q) + off - slack
-            hi = np.maximum(np.maximum(Pa, Pb), Q) + off + slack
-            meets = (
-                (hi[:, 0] >= xmin) & (lo[:, 0] <= xmax) & (hi[:, 1] >= ymin) & (lo[:, 1] <= ymax)
-            )
-            exhausted = (b - a) <= 1e-14 * np.maximum(1.0, sections.half_range[rows])
-            split = (~valid | (meets & (h > eps))) & ~exhausted
-            # Arcs that provably stay away from the window need neither a valid
-            # triangle nor a small one: their lunes (inside the disc, which is
-            # convex) are clipped away whole.
-            idx = np.flatnonzero(split)
-            centre, radius = sections.reach(rows[idx], ta[idx], tb[idx], pa[idx], pb[idx])
-            gap = np.maximum(np.abs(centre - centre_w) - half_w, 0.0)
-            away = np.hypot(gap[:, 0], gap[:, 1]) > radius + slack
-            if focus is not None:
-                # The same, against each section's focus polygon: a triangle beyond one
-                # of its lines misses it, and so does a disc.
-                dirs, levels = focus
-                level = levels[rows[idx]] + slack
-                corner = np.minimum(
-                    np.minimum(_project(Pa[idx], dirs), _project(Pb[idx], dirs)),
-                    _project(Q[idx], dirs),
-                )
-                misses = np.any(corner + _project(off[idx], dirs) > level, axis=1)
-                far = np.any(_project(centre, dirs) - radius[:, None] > level, axis=1)
-                away |= far | (valid[idx] & misses)
-            split[idx[away]] = False
-            # Parts per interval: 2 where the triangle is not valid, else enough for h.
-            with np.errstate(invalid="ignore", over="ignore"):
-                want = np.ceil(_SPLIT_SAFETY * np.sqrt(h[split] / eps))
-            parts = np.where(
-                valid[split] & np.isfinite(want), np.clip(want, 2, _MAX_PARTS), 2
-            ).astype(np.intp)
-            made = int(parts.sum())
-            if len(parts) > _MAX_INTERVALS or made > 2 * _MAX_INTERVALS:  # pragma: no cover
-                # Stopping here would break the stated error bound: refuse instead.
-                raise ProblemTooLargeError(
-                    f"cone sections need more than {_MAX_INTERVALS} arcs refined at once "
-                    "to meet the error bound; raise the tolerance or split the problem"
-                )
+            Q, valid, split, parts = _to_split(sections, iv, window, eps, slack, focus)
             keep = ~split
-            pieces_rows.append(rows[keep])
-            pieces_a.append(a[keep])
-            pieces_P.append(Pa[keep])
-            pieces_Q.append(np.where(valid[keep, None], Q[keep], np.nan))
+            pieces.add(
+                iv.rows[keep], iv.a[keep], iv.Pa[keep], np.where(valid[keep, None], Q[keep], np.nan)
+            )
             if not len(parts):
                 break
-            rows, a, b = rows[split], a[split], b[split]
-            Pa, Ta, Pb, Tb = Pa[split], Ta[split], Pb[split], Tb[split]
-            ta, tb, pa, pb = ta[split], tb[split], pa[split], pb[split]
-            # Nodes of every split interval: a, the new points, b.
-            ends = np.cumsum(parts + 1)  # one past each interval's last node
-            begin = ends - parts - 1
-            n_nodes = int(ends[-1])
-            owner = np.repeat(np.arange(len(rows)), parts + 1)
-            j = np.arange(n_nodes) - begin[owner]
-            inner = (j > 0) & (j < parts[owner])
-            node = a[owner] + (b - a)[owner] * (j / parts[owner])
-            node[begin] = a
-            node[ends - 1] = b
-            nP = np.empty((n_nodes, 2))
-            nT = np.empty((n_nodes, 2))
-            nt = np.empty(n_nodes)
-            np_ = np.empty(n_nodes)
-            nP[begin], nT[begin], nt[begin], np_[begin] = Pa, Ta, ta, pa
-            nP[ends - 1], nT[ends - 1], nt[ends - 1], np_[ends - 1] = Pb, Tb, tb, pb
-            nP[inner], nT[inner], nt[inner], np_[inner] = sections.evaluate(
-                rows[owner[inner]], node[inner]
-            )
-            left = np.ones(n_nodes, bool)
-            left[ends - 1] = False  # every node but the last of its interval starts one
-            right = np.roll(left, 1)
-            rows = rows[owner[left]]
-            a, b = node[left], node[right]
-            Pa, Pb, Ta, Tb = nP[left], nP[right], nT[left], nT[right]
-            ta, tb, pa, pb = nt[left], nt[right], np_[left], np_[right]
+            iv = _split(sections, iv.take(split), parts)
         else:  # pragma: no cover - a safety net; convergence is geometric
-            pieces_rows.append(rows)
-            pieces_a.append(a)
-            pieces_P.append(Pa)
-            pieces_Q.append(np.full((len(rows), 2), np.nan))
-    r = np.concatenate(pieces_rows) if pieces_rows else np.zeros(0, np.intp)
-    order = np.lexsort((np.concatenate(pieces_a), r)) if len(r) else np.zeros(0, np.intp)
+            pieces.add(iv.rows, iv.a, iv.Pa, np.full((len(iv.rows), 2), np.nan))
+    return _vertices(sections, pieces, outer=outer)
+
+
+@dataclass
+class _Pieces:
+    """Polygon vertices gathered over the rounds: section, start angle, ``P`` and ``Q``."""
+
+    rows: list[NDArray[np.intp]]
+    a: list[FloatArray]
+    P: list[FloatArray]
+    Q: list[FloatArray]
+
+    def add(self, rows: NDArray[np.intp], a: FloatArray, P: FloatArray, Q: FloatArray) -> None:
+        self.rows.append(rows)
+        self.a.append(a)
+        self.P.append(P)
+        self.Q.append(Q)
+
+
+@dataclass(frozen=True)
+class _Intervals:
+    """Intervals ``[a, b]`` of the sections' angle, with the points, tangents and ``t, p``
+    of :meth:`_Sections.evaluate` at both ends."""
+
+    rows: NDArray[np.intp]
+    a: FloatArray
+    b: FloatArray
+    Pa: FloatArray
+    Ta: FloatArray
+    Pb: FloatArray
+    Tb: FloatArray
+    ta: FloatArray
+    tb: FloatArray
+    pa: FloatArray
+    pb: FloatArray
+
+    def take(self, mask: NDArray[np.bool_]) -> _Intervals:
+        return _Intervals(*(getattr(self, f.name)[mask] for f in fields(self)))
+
+
+def _first_intervals(sections: _Sections, arcs: NDArray[np.intp]) -> tuple[_Intervals, FloatArray]:
+    """``_START`` equal intervals per arc, and each arc's last point."""
+    k0 = _START
+    frac = np.linspace(-1.0, 1.0, k0 + 1)
+    phi = sections.half_range[arcs, None] * frac[None, :]  # (m, k0 + 1)
+    rows_all = np.repeat(arcs, k0 + 1)
+    P, T, tl, ps = sections.evaluate(rows_all, phi.ravel())
+    P = P.reshape(len(arcs), k0 + 1, 2)
+    T = T.reshape(len(arcs), k0 + 1, 2)
+    tl = tl.reshape(len(arcs), k0 + 1)
+    ps = ps.reshape(len(arcs), k0 + 1)
+    iv = _Intervals(
+        rows=np.repeat(arcs, k0),
+        a=phi[:, :-1].ravel(),
+        b=phi[:, 1:].ravel(),
+        Pa=P[:, :-1].reshape(-1, 2),
+        Ta=T[:, :-1].reshape(-1, 2),
+        Pb=P[:, 1:].reshape(-1, 2),
+        Tb=T[:, 1:].reshape(-1, 2),
+        ta=tl[:, :-1].ravel(),
+        tb=tl[:, 1:].ravel(),
+        pa=ps[:, :-1].ravel(),
+        pb=ps[:, 1:].ravel(),
+    )
+    return iv, P[:, -1]
+
+
+def _to_split(
+    sections: _Sections,
+    iv: _Intervals,
+    window: tuple[float, float, float, float],
+    eps: float,
+    slack: float,
+    focus: Focus | None,
+) -> tuple[FloatArray, NDArray[np.bool_], NDArray[np.bool_], NDArray[np.intp]]:
+    """The triangles' apexes ``Q`` and validity, which intervals to split, and into how many."""
+    xmin, ymin, xmax, ymax = window
+    rows, Pa, Pb = iv.rows, iv.Pa, iv.Pb
+    Q, h, valid = _triangles(Pa, iv.Ta, Pb, iv.Tb, sections.sign[rows])
+    off = sections.apex[rows]
+    lo = np.minimum(np.minimum(Pa, Pb), Q) + off - slack
+    hi = np.maximum(np.maximum(Pa, Pb), Q) + off + slack
+    meets = (hi[:, 0] >= xmin) & (lo[:, 0] <= xmax) & (hi[:, 1] >= ymin) & (lo[:, 1] <= ymax)
+    exhausted = (iv.b - iv.a) <= 1e-14 * np.maximum(1.0, sections.half_range[rows])
+    split = (~valid | (meets & (h > eps))) & ~exhausted
+    # Arcs that provably stay away from the window need neither a valid
+    # triangle nor a small one: their lunes (inside the disc, which is
+    # convex) are clipped away whole.
+    idx = np.flatnonzero(split)
+    centre, radius = sections.reach(rows[idx], iv.ta[idx], iv.tb[idx], iv.pa[idx], iv.pb[idx])
+    centre_w = np.array([0.5 * (xmin + xmax), 0.5 * (ymin + ymax)])
+    half_w = np.array([0.5 * (xmax - xmin), 0.5 * (ymax - ymin)])
+    gap = np.maximum(np.abs(centre - centre_w) - half_w, 0.0)
+    away = np.hypot(gap[:, 0], gap[:, 1]) > radius + slack
+    if focus is not None:
+        # The same, against each section's focus polygon: a triangle beyond one
+        # of its lines misses it, and so does a disc.
+        dirs, levels = focus
+        level = levels[rows[idx]] + slack
+        corner = np.minimum(
+            np.minimum(_project(Pa[idx], dirs), _project(Pb[idx], dirs)),
+            _project(Q[idx], dirs),
+        )
+        misses = np.any(corner + _project(off[idx], dirs) > level, axis=1)
+        far = np.any(_project(centre, dirs) - radius[:, None] > level, axis=1)
+        away |= far | (valid[idx] & misses)
+    split[idx[away]] = False
+    # Parts per interval: 2 where the triangle is not valid, else enough for h.
+    with np.errstate(invalid="ignore", over="ignore"):
+        want = np.ceil(_SPLIT_SAFETY * np.sqrt(h[split] / eps))
+    parts = np.where(valid[split] & np.isfinite(want), np.clip(want, 2, _MAX_PARTS), 2).astype(
+        np.intp
+    )
+    made = int(parts.sum())
+    if len(parts) > _MAX_INTERVALS or made > 2 * _MAX_INTERVALS:  # pragma: no cover
+        # Stopping here would break the stated error bound: refuse instead.
+        raise ProblemTooLargeError(
+            f"cone sections need more than {_MAX_INTERVALS} arcs refined at once "
+            "to meet the error bound; raise the tolerance or split the problem"
+        )
+    return Q, valid, split, parts
+
+
+def _split(sections: _Sections, iv: _Intervals, parts: NDArray[np.intp]) -> _Intervals:
+    """Each interval cut into ``parts`` equal ones: its ends kept, the new nodes evaluated."""
+    rows, a, b = iv.rows, iv.a, iv.b
+    # Nodes of every split interval: a, the new points, b.
+    ends = np.cumsum(parts + 1)  # one past each interval's last node
+    begin = ends - parts - 1
+    n_nodes = int(ends[-1])
+    owner = np.repeat(np.arange(len(rows)), parts + 1)
+    j = np.arange(n_nodes) - begin[owner]
+    inner = (j > 0) & (j < parts[owner])
+    node = a[owner] + (b - a)[owner] * (j / parts[owner])
+    node[begin] = a
+    node[ends - 1] = b
+    nP = np.empty((n_nodes, 2))
+    nT = np.empty((n_nodes, 2))
+    nt = np.empty(n_nodes)
+    np_ = np.empty(n_nodes)
+    nP[begin], nT[begin], nt[begin], np_[begin] = iv.Pa, iv.Ta, iv.ta, iv.pa
+    nP[ends - 1], nT[ends - 1], nt[ends - 1], np_[ends - 1] = iv.Pb, iv.Tb, iv.tb, iv.pb
+    nP[inner], nT[inner], nt[inner], np_[inner] = sections.evaluate(rows[owner[inner]], node[inner])
+    left = np.ones(n_nodes, bool)
+    left[ends - 1] = False  # every node but the last of its interval starts one
+    right = np.roll(left, 1)
+    return _Intervals(
+        rows=rows[owner[left]],
+        a=node[left],
+        b=node[right],
+        Pa=nP[left],
+        Ta=nT[left],
+        Pb=nP[right],
+        Tb=nT[right],
+        ta=nt[left],
+        tb=nt[right],
+        pa=np_[left],
+        pb=np_[right],
+    )
+
+
+def _vertices(
+    sections: _Sections, pieces: _Pieces, *, outer: bool
+) -> tuple[NDArray[np.intp], FloatArray, NDArray[np.intp]]:
+    """The gathered pieces in boundary order, with the exact wedges' vertices added."""
+    r = np.concatenate(pieces.rows) if pieces.rows else np.zeros(0, np.intp)
+    order = np.lexsort((np.concatenate(pieces.a), r)) if len(r) else np.zeros(0, np.intp)
     r = r[order]
-    P_all = np.concatenate(pieces_P)[order] + sections.apex[r] if pieces_P else np.zeros((0, 2))
+    P_all = np.concatenate(pieces.P)[order] + sections.apex[r] if pieces.P else np.zeros((0, 2))
     if outer and len(r):
-        Q_all = np.concatenate(pieces_Q)[order] + sections.apex[r]
+        Q_all = np.concatenate(pieces.Q)[order] + sections.apex[r]
         xy = np.stack([P_all, Q_all], axis=1).reshape(-1, 2)
         rr = np.repeat(r, 2)
         good = np.all(np.isfinite(xy), axis=1)
