@@ -175,22 +175,10 @@ def intersect_convex(
     hstart = np.cumsum(hcount) - hcount
     sets = _Sets(center, Winv, semi, estart, ecount, normal, level, hstart, hcount)
 
-    # Breakpoints on each ellipse: its crossings with the other ellipses and the lines.
-    owner_e, t_e = _ellipse_crossings(center, W, Winv, egroup, estart, ecount)
-    if owner_e is None:
+    breaks = _breakpoints(sets, W, egroup, outer, scale)
+    if breaks is None:
         return None
-    owner_h, t_h = _line_crossings(center, W, egroup, normal, level, hstart, hcount)
-    owner = np.concatenate([owner_e, owner_h])
-    t = np.mod(np.concatenate([t_e, t_h]), 2 * np.pi)
-    # Only breakpoints that may lie in the intersection matter.
-    dirs, limits = outer
-    pts = _points(center, W, owner, t, 1.0)
-    margin = 1e-7 * scale
-    may = np.all(
-        matmul(pts, np.ascontiguousarray(dirs.T)) <= limits[egroup[owner]] + margin, axis=1
-    )
-    owner, t = owner[may], t[may]
-
+    owner, t = breaks
     ta, tb, arc_owner = _arcs(owner, t, n_ell)
     mid = _points(center, W, arc_owner, 0.5 * (ta + tb), 1.0)
     keep = sets.inside(mid, egroup[arc_owner], arc_owner, _SLACK, 0.0)
@@ -218,16 +206,48 @@ def intersect_convex(
         pts = _onto_window(pts, window, 1e-12 * scale + 8 * np.finfo(float).eps * reach)
     out = _hulls(pts, grp, n_groups)
     if window is not None and bound == "outer":
-        # Tangent corners may lie up to eps outside the window: clip (exact).
-        xmin, ymin, xmax, ymax = window
-        b = shapely.bounds(out)
-        over = (b[:, 0] < xmin) | (b[:, 1] < ymin) | (b[:, 2] > xmax) | (b[:, 3] > ymax)
-        if over.any():
-            clipped = np.asarray(shapely.clip_by_rect(out[over], *window), dtype=object)
-            flat = shapely.get_type_id(clipped) != 3
-            clipped[flat] = _EMPTY
-            out[over] = clipped
+        _clip_to_window(out, window)
     return out
+
+
+def _breakpoints(
+    sets: _Sets,
+    W: FloatArray,
+    egroup: NDArray[np.intp],
+    outer: tuple[FloatArray, FloatArray],
+    scale: float,
+) -> tuple[NDArray[np.intp], FloatArray] | None:
+    """Breakpoints on each ellipse (owner, angle): its crossings with the other ellipses
+    and the lines that may lie in the intersection; None when they cannot be resolved."""
+    center, Winv = sets.center, sets.Winv
+    owner_e, t_e = _ellipse_crossings(center, W, Winv, egroup, sets.estart, sets.ecount)
+    if owner_e is None:
+        return None
+    owner_h, t_h = _line_crossings(
+        center, W, egroup, sets.normal, sets.level, sets.hstart, sets.hcount
+    )
+    owner = np.concatenate([owner_e, owner_h])
+    t = np.mod(np.concatenate([t_e, t_h]), 2 * np.pi)
+    # Only breakpoints that may lie in the intersection matter.
+    dirs, limits = outer
+    pts = _points(center, W, owner, t, 1.0)
+    margin = 1e-7 * scale
+    may = np.all(
+        matmul(pts, np.ascontiguousarray(dirs.T)) <= limits[egroup[owner]] + margin, axis=1
+    )
+    return owner[may], t[may]
+
+
+def _clip_to_window(out: NDArray[np.object_], window: tuple[float, float, float, float]) -> None:
+    """Tangent corners of outer polygons may lie up to eps outside the window: clip (exact)."""
+    xmin, ymin, xmax, ymax = window
+    b = shapely.bounds(out)
+    over = (b[:, 0] < xmin) | (b[:, 1] < ymin) | (b[:, 2] > xmax) | (b[:, 3] > ymax)
+    if over.any():
+        clipped = np.asarray(shapely.clip_by_rect(out[over], *window), dtype=object)
+        flat = shapely.get_type_id(clipped) != 3
+        clipped[flat] = _EMPTY
+        out[over] = clipped
 
 
 def _onto_window(
