@@ -60,11 +60,14 @@ class UsageError(Exception):
 
 
 class Parser(argparse.ArgumentParser):
+    """An argument parser whose errors raise :class:`UsageError` (exit 2, one screen)."""
+
     def error(self, message: str) -> None:  # type: ignore[override]
         raise UsageError(f"{self.prog}: {message}")
 
 
 def print_error(message: str, debug: bool) -> None:
+    """``hexdesign: error: message`` on stderr, on one screen; the traceback with ``debug``."""
     if debug:
         import traceback
 
@@ -87,6 +90,7 @@ def one_screen(message: str) -> str:
 
 
 def load_problem_arg(path: str) -> Problem:
+    """The problem file a command was given (:func:`hexdesign.load_problem`)."""
     from hexdesign.model.loading import load_problem
 
     return load_problem(path)
@@ -105,17 +109,20 @@ def check_writable(*paths: str | None) -> None:
 
 
 def check_plot_suffix(path: str | None) -> None:
+    """Refuse a figure file name matplotlib would not know how to write (exit 2)."""
     if path is not None and Path(path).suffix.lower() not in (".png", ".svg", ".pdf"):
         raise UsageError(f"--plot {path}: expected a .png, .svg or .pdf file name")
 
 
 def use_agg() -> None:
+    """Draw without a display (matplotlib's Agg backend), before pyplot is imported."""
     import matplotlib
 
     matplotlib.use("Agg")
 
 
 def tolerance_arg(value: float | None) -> float | None:
+    """``--tolerance``, checked: a boundary error in (0, 0.1) of the window, or None."""
     if value is not None and not (0 < value < 0.1):
         raise UsageError(f"--tolerance: expected a number in (0, 0.1), got {value}")
     return value
