@@ -49,7 +49,15 @@ from starlette.staticfiles import StaticFiles
 
 from . import compute
 
-__all__ = ["create_app", "free_socket", "is_loopback", "serve", "url_of"]
+__all__ = [
+    "Running",
+    "create_app",
+    "free_socket",
+    "is_loopback",
+    "serve",
+    "start_in_thread",
+    "url_of",
+]
 
 _STATIC = Path(__file__).parent / "static"
 _LOOPBACK = ("127.0.0.1", "localhost", "::1")
@@ -354,3 +362,42 @@ def serve(
 def is_loopback(host: str) -> bool:
     """Whether ``host`` names this machine only."""
     return host in _LOOPBACK or host.startswith("127.")
+
+
+class Running:
+    """An explorer served from a background thread (:func:`start_in_thread`)."""
+
+    def __init__(self, server: Any, thread: threading.Thread, url: str) -> None:
+        self._server = server
+        self._thread = thread
+        self.url = url
+
+    def stop(self, timeout: float = 10.0) -> None:
+        """Stop serving and wait for the thread."""
+        self._server.should_exit = True
+        self._thread.join(timeout)
+
+    def __enter__(self) -> Running:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
+
+
+def start_in_thread(app: Starlette, host: str = "127.0.0.1", port: int = 0) -> Running:
+    """Serve ``app`` from a daemon thread (for notebooks, tests and benchmarks).
+
+    Returns once the server listens; ``Running.url`` is its address, ``stop()`` ends it.
+    """
+    import uvicorn
+
+    sock = free_socket(host, port)
+    config = uvicorn.Config(app, log_level="warning", lifespan="off", timeout_graceful_shutdown=2)
+    server = uvicorn.Server(config)
+    thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]}, daemon=True)
+    thread.start()
+    while not server.started:
+        if not thread.is_alive():
+            raise RuntimeError("the explorer's server thread stopped before listening")
+        threading.Event().wait(0.01)
+    return Running(server, thread, url_of(sock))

@@ -1,0 +1,166 @@
+"""The explorer in a real browser: Debian's chromium driven by Playwright, a real server.
+
+Skipped, with the reason, where chromium or Playwright is missing (``.ci/run`` installs
+chromium, so CI runs them).
+"""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+pytest.importorskip("starlette", reason="the explorer needs: pip install 'hexdesign[explore]'")
+
+import hexdesign
+
+WAIT_DRAWN = "g => window.__explore.drawn.gen >= g"
+WAIT_DETAILS = "g => window.__explore.detailsDrawn.gen >= g"
+
+
+def _problem(page: Any) -> dict[str, Any]:
+    data: dict[str, Any] = page.evaluate("() => window.__explore.S.problem")
+    return data
+
+
+def _set_slider(page: Any, selector: str, value: float) -> int:
+    """Move a range input as a user does (value, then an input event); the edit's generation."""
+    gen: int = page.evaluate(
+        """([sel, v]) => {
+            const s = document.querySelector(sel);
+            s.value = String(v);
+            s.dispatchEvent(new Event('input', {bubbles: true}));
+            return window.__explore.S.gen;
+        }""",
+        [selector, value],
+    )
+    return gen
+
+
+def _click_design(page: Any, R1: float, r1: float) -> dict[str, Any]:
+    """Click the plane where the design (R1, r1) is drawn; the design the page checked."""
+    x, y = page.evaluate(
+        """([R1, r1]) => {
+            const box = document.getElementById('plane').getBoundingClientRect();
+            const v = window.__explore.S.view;
+            return [box.left + v.tx + v.k * R1, box.top + v.ty - v.k * r1];
+        }""",
+        [R1, r1],
+    )
+    before = page.evaluate("() => window.__explore.checked")
+    page.mouse.click(x, y)
+    page.wait_for_function("n => window.__explore.checked > n", arg=before)
+    check: dict[str, Any] = page.evaluate("() => window.__explore.S.check")
+    return check
+
+
+def test_stroke_slider_redraws_the_exact_region(page: Any) -> None:
+    gen = _set_slider(page, "#all-rho_max", 47.5)
+    page.wait_for_function(WAIT_DRAWN, arg=gen)
+    problem = _problem(page)
+    assert {leg["rho_max"] for leg in problem["legs"]} == {47.5}
+    expected = hexdesign.allowable_region(hexdesign.parse_problem(problem)).area
+    demo = hexdesign.allowable_region(hexdesign.example_problem("demo")).area
+    shown = page.locator("#area")
+    assert float(shown.get_attribute("data-area")) == pytest.approx(expected, rel=1e-12)
+    assert expected > 1.0 and abs(expected - demo) > 1.0  # the edit changed the region
+    assert f"{expected:.6g}"[:5] in shown.inner_text()
+    # The per-leg field follows the slider.
+    assert page.locator('[data-path="legs[3].rho_max"]').input_value() == "47.5"
+    # The drawn outline is the region: its path has the region's vertices.
+    d = page.locator("#common").get_attribute("d")
+    assert d.count("M") >= 1 and d.count("L") > 50
+
+
+def test_click_valid_and_invalid_designs(page: Any) -> None:
+    demo = hexdesign.example_problem("demo")
+    choice = hexdesign.best_design(demo)
+    assert choice.R1 is not None and choice.r1 is not None
+    page.wait_for_function(WAIT_DETAILS, arg=1)
+    valid = _click_design(page, choice.R1, choice.r1)
+    verdict = hexdesign.check_design(demo, valid["R1"], valid["r1"])
+    assert valid["valid"] is True and verdict.valid
+    assert abs(valid["R1"] - choice.R1) < 0.5 and abs(valid["r1"] - choice.r1) < 0.5
+    badge = page.locator("#verdict")
+    assert badge.inner_text() == "VALID" and badge.get_attribute("data-valid") == "true"
+    assert page.locator("#leg-margins tr").count() == 7  # a header and six legs
+    invalid = _click_design(page, 10.0, 40.0)
+    verdict = hexdesign.check_design(demo, invalid["R1"], invalid["r1"])
+    assert invalid["valid"] is False and not verdict.valid
+    assert badge.inner_text() == "INVALID"
+    assert verdict.worst is not None
+    assert page.locator("#verdict-worst").inner_text().startswith(verdict.worst.constraint)
+    assert page.locator("#verdict-reasons li").first.inner_text() == verdict.reasons()[0]
+    assert page.locator("td.neg").count() >= 1
+    # The 3-D view plays along the trajectory: the pose moves.
+    info = page.locator("#pose-info").inner_text()
+    page.locator("#pose-play").click()
+    page.wait_for_function("t => document.getElementById('pose-info').textContent !== t", arg=info)
+    page.locator("#pose-play").click()
+
+
+def test_export_yaml_loads_back(page: Any, tmp_path: Path, live_out: Path) -> None:
+    page.locator('[data-path="legs[0].rho_min"]').fill("26.5")
+    page.wait_for_function(WAIT_DRAWN, arg=page.evaluate("() => window.__explore.S.gen"))
+    with page.expect_download() as info:
+        page.locator("#export-yaml").click()
+    saved = tmp_path / "problem.yaml"
+    info.value.save_as(saved)
+    edited = hexdesign.parse_problem(_problem(page))
+    assert edited.legs[0].rho_min == 26.5
+    back = hexdesign.load_problem(saved)
+    assert hexdesign.problem_to_dict(back) == hexdesign.problem_to_dict(edited)
+    assert (live_out / "problem.yaml").read_text(encoding="utf-8") == saved.read_text(
+        encoding="utf-8"
+    )
+    page.wait_for_function(
+        "() => document.getElementById('export-status').textContent.includes('problem.yaml')"
+    )
+
+
+def test_bad_number_gives_an_inline_error(page: Any) -> None:
+    field = page.locator('[data-path="legs[2].rho_max"]')
+    area_before = page.locator("#area").get_attribute("data-area")
+    field.fill("4x5")
+    note = page.locator('.field-error[data-for="legs[2].rho_max"]')
+    note.wait_for()
+    bad = copy.deepcopy(_problem(page))
+    with pytest.raises(hexdesign.ProblemError) as expected:
+        hexdesign.parse_problem(bad)
+    assert note.inner_text() == expected.value.message
+    # Next to the field, which is marked; the plane keeps the last valid region.
+    assert field.evaluate("e => e.nextElementSibling.dataset.for") == "legs[2].rho_max"
+    assert "invalid" in (field.get_attribute("class") or "")
+    assert page.locator("#banner").is_visible()
+    assert page.locator("#area").get_attribute("data-area") == area_before
+    field.fill("48")
+    note.wait_for(state="detached")
+    assert not page.locator("#banner").is_visible()
+    # A value out of range: the library's message, at the field.
+    field.fill("20")
+    page.locator('.field-error[data-for="legs[2].rho_max"]').wait_for()
+    assert "rho_max > rho_min" in page.locator(".field-error").inner_text()
+
+
+def test_joint_limits_and_kinds(page: Any) -> None:
+    page.locator("#example").select_option("merlet-pyramid")
+    page.wait_for_function(
+        "() => window.__explore.S.problem.joints && window.__explore.drawn.gen >= window.__explore.S.gen"
+    )
+    with_joints = float(page.locator("#area").get_attribute("data-area"))
+    gen = _set_slider(page, '[aria-label="joints.base pyramid tilt"]', 5)
+    page.wait_for_function(WAIT_DRAWN, arg=gen)
+    tilted = _problem(page)
+    assert float(page.locator("#area").get_attribute("data-area")) == pytest.approx(
+        hexdesign.allowable_region(hexdesign.parse_problem(tilted)).area, rel=1e-12
+    )
+    page.locator("#kind-joints").uncheck()
+    page.wait_for_function(WAIT_DRAWN, arg=gen + 1)
+    without = {k: v for k, v in tilted.items() if k != "joints"}
+    off = float(page.locator("#area").get_attribute("data-area"))
+    assert off == pytest.approx(
+        hexdesign.allowable_region(hexdesign.parse_problem(without)).area, rel=1e-12
+    )
+    assert off > with_joints
