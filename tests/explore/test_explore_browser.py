@@ -132,7 +132,7 @@ def test_bad_number_gives_an_inline_error(page: Any) -> None:
     assert note.inner_text() == expected.value.message
     # Next to the field, which is marked; the plane keeps the last valid region.
     assert field.evaluate("e => e.nextElementSibling.dataset.for") == "legs[2].rho_max"
-    assert "invalid" in (field.get_attribute("class") or "")
+    assert "input-invalid" in (field.get_attribute("class") or "")
     assert page.locator("#banner").is_visible()
     assert page.locator("#area").get_attribute("data-area") == area_before
     field.fill("48")

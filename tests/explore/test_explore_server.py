@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 import json
 import math
+import time
 from pathlib import Path
 from typing import Any
 
@@ -289,3 +290,37 @@ def test_the_request_body_is_not_changed(client: Any, demo: dict[str, Any]) -> N
     before = copy.deepcopy(body)
     compute.region(body)
     assert body == before
+
+
+def _send(url: str, body: dict[str, Any]) -> int:
+    import urllib.error
+    import urllib.request
+
+    request = urllib.request.Request(
+        url, data=json.dumps(body).encode(), headers={"Content-Type": "application/json"}
+    )
+    try:
+        with urllib.request.urlopen(request, timeout=60) as answer:
+            return int(answer.status)
+    except urllib.error.HTTPError as exc:
+        return int(exc.code)
+
+
+def test_a_newer_edit_drops_the_slow_one(live_server: str, demo: dict[str, Any]) -> None:
+    """On a real server: a slow computation overtaken by the next edit is not answered."""
+    import threading
+
+    slow = copy.deepcopy(demo)
+    slow["trajectories"][0]["path"] = [[0.01 * k, 0.01 * k, 20.0] for k in range(400)]
+    url = live_server + "api/region"
+    status: dict[str, int] = {}
+    first = threading.Thread(
+        target=lambda: status.update(
+            slow=_send(url, {"problem": slow, "client": "t", "generation": 1})
+        )
+    )
+    first.start()
+    time.sleep(0.3)  # the slow one computes (about a second)
+    status["fast"] = _send(url, {"problem": demo, "client": "t", "generation": 2})
+    first.join()
+    assert status == {"slow": 409, "fast": 200}

@@ -32,22 +32,17 @@ import threading
 from collections.abc import Awaitable, Callable
 from functools import partial
 from pathlib import Path
-from typing import Any
-
-from starlette.applications import Starlette
-from starlette.concurrency import run_in_threadpool
-from starlette.requests import Request
-from starlette.responses import (
-    FileResponse,
-    HTMLResponse,
-    JSONResponse,
-    PlainTextResponse,
-    Response,
-)
-from starlette.routing import Mount, Route
-from starlette.staticfiles import StaticFiles
+from typing import TYPE_CHECKING, Any
 
 from . import compute
+
+if TYPE_CHECKING:  # pragma: no cover
+    from starlette.applications import Starlette
+    from starlette.requests import Request
+    from starlette.responses import JSONResponse, Response
+
+# Starlette (the extra hexdesign[explore]) is imported by the functions that use it,
+# so that this module imports without it (the doctests collect every module).
 
 __all__ = [
     "Running",
@@ -64,6 +59,8 @@ _LOOPBACK = ("127.0.0.1", "localhost", "::1")
 
 
 def _json(data: Any, status: int = 200) -> JSONResponse:
+    from starlette.responses import JSONResponse
+
     return JSONResponse(data, status_code=status, headers={"Cache-Control": "no-store"})
 
 
@@ -162,6 +159,8 @@ def _with_generation(result: dict[str, Any], body: Any) -> dict[str, Any]:
 
 
 async def _index(request: Request) -> Response:
+    from starlette.responses import FileResponse
+
     return FileResponse(_STATIC / "index.html", headers={"Cache-Control": "no-store"})
 
 
@@ -184,6 +183,8 @@ async def _region(request: Request) -> Response:
     state: _State = request.app.state.explorer
 
     async def run(body: Any) -> Response:
+        from starlette.concurrency import run_in_threadpool
+
         result = await run_in_threadpool(partial(compute.region, body, max_sets=state.max_sets))
         return _json(_with_generation(result, body))
 
@@ -194,6 +195,8 @@ async def _details(request: Request) -> Response:
     state: _State = request.app.state.explorer
 
     async def run(body: Any) -> Response:
+        from starlette.concurrency import run_in_threadpool
+
         result = await run_in_threadpool(partial(compute.details, body, max_sets=state.max_sets))
         return _json(_with_generation(result, body))
 
@@ -202,6 +205,8 @@ async def _details(request: Request) -> Response:
 
 async def _check(request: Request) -> Response:
     async def run(body: Any) -> Response:
+        from starlette.concurrency import run_in_threadpool
+
         result = await run_in_threadpool(compute.check, body)
         return _json(_with_generation(result, body))
 
@@ -216,6 +221,9 @@ async def _export_yaml(request: Request) -> Response:
     state: _State = request.app.state.explorer
 
     async def run(body: Any) -> Response:
+        from starlette.concurrency import run_in_threadpool
+        from starlette.responses import PlainTextResponse
+
         async with state.lock("export"):
             text, path = await run_in_threadpool(compute.export_yaml, body, state.out_dir)
         return PlainTextResponse(
@@ -231,6 +239,9 @@ async def _export_geojson(request: Request) -> Response:
     state: _State = request.app.state.explorer
 
     async def run(body: Any) -> Response:
+        from starlette.concurrency import run_in_threadpool
+        from starlette.responses import Response
+
         async with state.lock("export"):
             text, path = await run_in_threadpool(
                 partial(compute.export_geojson, body, state.out_dir, max_sets=state.max_sets)
@@ -248,6 +259,9 @@ async def _export_report(request: Request) -> Response:
     state: _State = request.app.state.explorer
 
     async def run(body: Any) -> Response:
+        from starlette.concurrency import run_in_threadpool
+        from starlette.responses import HTMLResponse
+
         async with state.lock("export"):
             html, path = await run_in_threadpool(
                 partial(compute.export_report, body, state.out_dir, max_sets=state.max_sets)
@@ -281,8 +295,11 @@ def create_app(
         Host names the server answers to (others get 400): guards a loopback server
         against DNS rebinding. None: any.
     """
+    from starlette.applications import Starlette
     from starlette.middleware import Middleware
     from starlette.middleware.trustedhost import TrustedHostMiddleware
+    from starlette.routing import Mount, Route
+    from starlette.staticfiles import StaticFiles
 
     if not (isinstance(max_sets, int) and max_sets >= 1):
         raise ValueError(f"max_sets: expected a positive integer, got {max_sets!r}")

@@ -155,7 +155,7 @@ function afterPaint(fn) {  // after the next frame is painted
 
 function clearErrors() {
   document.querySelectorAll(".field-error").forEach((e) => e.remove());
-  document.querySelectorAll(".invalid").forEach((e) => e.classList.remove("invalid"));
+  document.querySelectorAll(".input-invalid").forEach((e) => e.classList.remove("input-invalid"));
   const banner = document.getElementById("banner");
   banner.hidden = true;
   document.getElementById("plane").classList.remove("stale");
@@ -177,7 +177,7 @@ function showError(error) {
   }
   const message = loc ? `${loc}: ${error.message}` : error.message;
   if (target) {
-    if (target.tagName === "INPUT") target.classList.add("invalid");
+    if (target.tagName === "INPUT") target.classList.add("input-invalid");
     const note = el("div", { class: "field-error", role: "alert", "data-for": loc, text: error.message });
     if (target.tagName === "INPUT") target.insertAdjacentElement("afterend", note);
     else target.append(note);
@@ -524,18 +524,22 @@ function drawAxes() {
   const m = plane.margin, x0 = m.l, x1 = plane.w - m.r, y0 = m.t, y1 = plane.h - m.b;
   const [wx0, wy1] = plane.toWorld(x0, y0), [wx1, wy0] = plane.toWorld(x1, y1);
   const sx = niceStep(wx1 - wx0, Math.max(3, (x1 - x0) / 90)), sy = niceStep(wy1 - wy0, Math.max(3, (y1 - y0) / 60));
-  const decimals = (s) => Math.max(0, -Math.floor(Math.log10(s) + 1e-9));
+  const decimals = (s) => {  // as many as the step needs: 2.5 -> 1, 0.25 -> 2, 5 -> 0
+    let d = 0;
+    while (d < 10 && Math.abs(Math.round(s * 10 ** d) - s * 10 ** d) > 1e-6) d += 1;
+    return d;
+  };
   for (let x = Math.ceil(wx0 / sx) * sx; x <= wx1 + 1e-9 * sx; x += sx) {
     const [px] = plane.toScreen(x, 0);
     grid.append(svg("line", { x1: px, x2: px, y1: y0, y2: y1 }));
     axes.append(svg("line", { x1: px, x2: px, y1: y1, y2: y1 + 5 }));
-    const t = svg("text", { x: px, y: y1 + 18, "text-anchor": "middle" }); t.textContent = x.toFixed(decimals(sx) + (sx % 1 && sx * 10 % 1 ? 1 : 0)); axes.append(t);
+    const t = svg("text", { x: px, y: y1 + 18, "text-anchor": "middle" }); t.textContent = x.toFixed(decimals(sx)); axes.append(t);
   }
   for (let y = Math.ceil(wy0 / sy) * sy; y <= wy1 + 1e-9 * sy; y += sy) {
     const [, py] = plane.toScreen(0, y);
     grid.append(svg("line", { x1: x0, x2: x1, y1: py, y2: py }));
     axes.append(svg("line", { x1: x0 - 5, x2: x0, y1: py, y2: py }));
-    const t = svg("text", { x: x0 - 8, y: py + 4, "text-anchor": "end" }); t.textContent = y.toFixed(decimals(sy) + (sy % 1 && sy * 10 % 1 ? 1 : 0)); axes.append(t);
+    const t = svg("text", { x: x0 - 8, y: py + 4, "text-anchor": "end" }); t.textContent = y.toFixed(decimals(sy)); axes.append(t);
   }
   axes.append(svg("path", { d: `M${x0} ${y0}V${y1}H${x1}`, fill: "none" }));
   const tx = svg("text", { x: (x0 + x1) / 2, y: plane.h - 8, "text-anchor": "middle", class: "title" });
@@ -782,7 +786,7 @@ function robotFit() {
   const mid = [0, 1, 2].map((k) => (Math.min(...pts.map((p) => p[k])) + Math.max(...pts.map((p) => p[k]))) / 2);
   const rad = Math.max(1e-9, ...pts.map((p) => Math.hypot(p[0] - mid[0], p[1] - mid[1], p[2] - mid[2])));
   robot.mid = mid;
-  robot.scale = 0.46 * Math.min(340, 280) / rad;
+  robot.scale = 0.5 * Math.min(340, 280) / rad;
 }
 
 function drawRobot() {
@@ -794,7 +798,7 @@ function drawRobot() {
   g.setTransform(dpr, 0, 0, dpr, 0, 0);
   g.clearRect(0, 0, 340, 280);
   const [mu, mv] = project(robot.mid);
-  const P = (p) => { const [u, v] = project(p); return [170 + robot.scale * (u - mu), 150 - robot.scale * (v - mv)]; };
+  const P = (p) => { const [u, v] = project(p); return [170 + robot.scale * (u - mu), 140 - robot.scale * (v - mv)]; };
   const t = c.robot.trajectories[S.pose.trajectory];
   const C = centreAt(t, S.pose.s);
   const A = c.robot.base, B = t.platform.map((b) => [C[0] + b[0], C[1] + b[1], C[2] + b[2]]);
