@@ -93,8 +93,9 @@ def _cmd_explore(args: argparse.Namespace) -> int:
         import tempfile
 
         out = Path(tempfile.mkdtemp(prefix="hexdesign-explore-"))
-    # Answer only to this machine's names when local (a guard against DNS rebinding).
-    hosts = ["127.0.0.1", "localhost"]
+    # Answer only to this machine's names when local (a guard against DNS rebinding);
+    # not for IPv6 literals, which Starlette's host check cannot parse ("[::1]:port").
+    hosts = ["127.0.0.1", "localhost"] if ":" not in args.host else None
     app = create_app(
         problem,
         out,

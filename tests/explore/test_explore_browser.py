@@ -164,3 +164,44 @@ def test_joint_limits_and_kinds(page: Any) -> None:
         hexdesign.allowable_region(hexdesign.parse_problem(without)).area, rel=1e-12
     )
     assert off > with_joints
+
+
+def test_trajectory_points_are_added_and_edited(page: Any) -> None:
+    card = page.locator('[data-path="trajectories[0].path"]')
+    card.get_by_role("button", name="add (copy of the last)").click()
+    field = page.locator('[data-path="trajectories[0].path[2][0]"]')
+    field.wait_for()
+    field.fill("-6")
+    page.wait_for_function(WAIT_DRAWN, arg=page.evaluate("() => window.__explore.S.gen"))
+    problem = _problem(page)
+    assert problem["trajectories"][0]["path"] == [[0, 0, 20], [10, 10, 20], [-6, 10, 20]]
+    expected = hexdesign.allowable_region(hexdesign.parse_problem(problem)).area
+    assert float(page.locator("#area").get_attribute("data-area")) == pytest.approx(
+        expected, rel=1e-12
+    )
+    # Remove it again: back to the demo's region.
+    page.locator('[data-path="trajectories[0].path[2]"]').get_by_role("button", name="×").click()
+    page.wait_for_function(WAIT_DRAWN, arg=page.evaluate("() => window.__explore.S.gen"))
+    demo = hexdesign.allowable_region(hexdesign.example_problem("demo")).area
+    assert float(page.locator("#area").get_attribute("data-area")) == pytest.approx(demo, rel=1e-12)
+
+
+def test_unknown_keys_get_a_generic_editor(page: Any) -> None:
+    """A key the page does not know (e.g. workspaces): its numbers are fields, the
+    library's verdict on it is shown in its section."""
+    problem = hexdesign.problem_to_dict(hexdesign.example_problem("demo"))
+    problem["workspaces"] = [{"orientation": [0, 0, 0], "z": [20, 30], "radius": 4}]
+    page.evaluate("p => loadProblem(p)", problem)
+    radius = page.locator('[data-path="workspaces[0].radius"]')
+    assert radius.input_value() == "4"
+    assert page.locator('[data-path="workspaces[0].z[1]"]').input_value() == "30"
+    radius.fill("5")
+    assert page.evaluate("() => window.__explore.S.problem.workspaces[0].radius") == 5
+    try:
+        hexdesign.parse_problem(page.evaluate("() => window.__explore.S.problem"))
+    except hexdesign.ProblemError as exc:  # this version of the library does not know the key
+        note = page.locator(f'.field-error[data-for="{exc.location}"]')
+        note.wait_for()
+        assert note.inner_text() == exc.message
+    else:  # it does: the region is computed with it
+        page.wait_for_function(WAIT_DRAWN, arg=page.evaluate("() => window.__explore.S.gen"))

@@ -26,6 +26,7 @@ const S = {
   selected: null,         // [R1, r1] of the design inspected
   view: null, userView: false, lastWindow: null,
   fields: new Map(),      // path string -> element (inputs and containers), for errors
+  numeric: new Set(),     // paths of number fields (a field cleared by the user stays one)
   pose: { trajectory: 0, s: 0, playing: false, az: -0.9, el: 0.45 },
   initial: null,
 };
@@ -203,6 +204,7 @@ function numberInput(path, { cls = "num", onchange = null } = {}) {
     edited();
   });
   S.fields.set(pathText(path), input);
+  S.numeric.add(pathText(path));
   return input;
 }
 
@@ -377,8 +379,6 @@ function motionsSection() {
   return sec;
 }
 
-function isNumberish(v) { return typeof v === "number" || (typeof v === "string" && v !== "" && !isNaN(Number(v))); }
-
 // A generic editor: numbers as fields, lists with add and remove. It shows any
 // problem key it does not know (e.g. workspaces), as the server's errors name them.
 function generic(value, path) {
@@ -417,7 +417,7 @@ function generic(value, path) {
       const v = value[k];
       const sub = [...path, k];
       let field;
-      if (typeof v === "number" || isNumberish(v)) field = numberInput(sub);
+      if (typeof v === "number" || S.numeric.has(pathText(sub))) field = numberInput(sub);
       else if (typeof v === "string") field = textInput(sub);
       else if (typeof v === "boolean") {
         field = el("input", { type: "checkbox", "data-path": pathText(sub) });
@@ -430,7 +430,7 @@ function generic(value, path) {
     }
     return box;
   }
-  if (typeof value === "string" && !isNumberish(value)) return textInput(path);
+  if (typeof value === "string" && !S.numeric.has(key)) return textInput(path);
   return numberInput(path);
 }
 
@@ -905,7 +905,7 @@ function setupExports() {
 
 function loadProblem(problem) {
   S.problem = problem;
-  S.pyramids = {}; S.tilts = {}; S.kinds = {};
+  S.pyramids = {}; S.tilts = {}; S.kinds = {}; S.numeric = new Set();
   for (const k of S.initial.switchable) S.kinds[k] = true;
   S.selected = null; S.check = null; S.details = null; S.userView = false; S.view = null;
   document.getElementById("verdict-card").hidden = true;
