@@ -62,6 +62,19 @@ _MOVE = """async (v) => {
 }"""
 
 
+# Zoom on the whole robot's region: a fraction of the plot, offset to the right (R1 units).
+_ZOOM = """([fraction, shift]) => {
+    const S = window.__explore.S, b = S.region.bounds;
+    const box = document.getElementById('plane').getBoundingClientRect();
+    const m = {l: 62, r: 14, t: 12, b: 46}, pw = box.width - m.l - m.r, ph = box.height - m.t - m.b;
+    const k = fraction * Math.min(pw / (b[2] - b[0]), ph / (b[3] - b[1]));
+    const cx = (b[0] + b[2]) / 2 + shift, cy = (b[1] + b[3]) / 2;
+    S.view = {k, tx: m.l + pw / 2 - k * cx, ty: m.t + ph / 2 + k * cy};
+    S.userView = true;
+    applyView();
+}"""
+
+
 def _stats(xs: list[float]) -> dict[str, Any]:
     s = sorted(xs)
     q1, _, q3 = statistics.quantiles(s, n=4) if len(s) >= 4 else (s[0], 0.0, s[-1])
@@ -88,10 +101,14 @@ def run(repeats: int, screenshots: Path | None) -> dict[str, Any]:
     from hexdesign.explore.server import create_app, start_in_thread
 
     problem = hexdesign.example_problem("demo")
-    out = Path(tempfile.mkdtemp(prefix="hexdesign-explore-bench-"))
-    app = create_app(problem, out, allowed_hosts=["127.0.0.1", "localhost"])
     samples: list[dict[str, Any]] = []
-    with start_in_thread(app) as server, sync_playwright() as p:
+    with (
+        tempfile.TemporaryDirectory(prefix="hexdesign-explore-bench-") as out,
+        start_in_thread(
+            create_app(problem, Path(out), allowed_hosts=["127.0.0.1", "localhost"])
+        ) as server,
+        sync_playwright() as p,
+    ):
         browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
         page = browser.new_page(viewport={"width": 1500, "height": 940})
         page.goto(server.url)
@@ -150,17 +167,7 @@ def _screenshots(page: Any, folder: Path) -> None:
     page.wait_for_function("() => window.__explore.checked >= 1")
     page.screenshot(path=str(folder / "explore-overview.png"))
     # Zoomed on the whole robot's region; an invalid design clicked, its worst pose.
-    page.evaluate(
-        """() => {
-            const S = window.__explore.S, b = S.region.bounds, box = document.getElementById('plane').getBoundingClientRect();
-            const m = {l: 62, r: 14, t: 12, b: 46}, pw = box.width - m.l - m.r, ph = box.height - m.t - m.b;
-            const k = 0.7 * Math.min(pw / (b[2] - b[0]), ph / (b[3] - b[1]));
-            const cx = (b[0] + b[2]) / 2 + 1.5, cy = (b[1] + b[3]) / 2;
-            S.view = {k, tx: m.l + pw / 2 - k * cx, ty: m.t + ph / 2 + k * cy}; S.userView = true;
-        }"""
-    )
-    page.click("#zoom-out")
-    page.click("#zoom-in")
+    page.evaluate(_ZOOM, [0.7, 1.5])
     x, y = page.evaluate(
         """() => { const v = window.__explore.S.view, box = document.getElementById('plane').getBoundingClientRect();
                    return [box.left + v.tx + v.k * 41.5, box.top + v.ty - v.k * 12.0]; }"""
@@ -176,6 +183,21 @@ def _screenshots(page: Any, folder: Path) -> None:
     )
     page.locator('[data-path="legs[2].rho_max"]').fill("50")
     page.locator(".field-error").wait_for(state="detached")
+    # Joint limits: the paper's pyramid at the base joints, tilted by 4 degrees.
+    page.locator("#example").select_option("merlet-pyramid")
+    page.wait_for_function(
+        "() => window.__explore.S.problem.joints && window.__explore.detailsDrawn.gen >= window.__explore.S.gen"
+    )
+    page.evaluate(
+        """() => { const s = document.querySelector('[aria-label="joints.base pyramid tilt"]');
+                   s.value = '4'; s.dispatchEvent(new Event('input', {bubbles: true})); }"""
+    )
+    page.wait_for_function("() => window.__explore.detailsDrawn.gen >= window.__explore.S.gen")
+    page.locator("summary", has_text="Strokes").click()  # folded, to show the joints
+    page.evaluate(_ZOOM, [0.35, 0.0])
+    page.click("#inspect-best")
+    page.wait_for_function("() => window.__explore.checked >= 3")
+    page.screenshot(path=str(folder / "explore-joints.png"))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -212,7 +234,8 @@ def main(argv: list[str] | None = None) -> int:
         Path(args.json).write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
     if args.screenshots:
         print(
-            f"wrote {args.screenshots}/explore-overview.png, explore-design.png, explore-error.png"
+            f"wrote {args.screenshots}/explore-overview.png, explore-design.png, "
+            "explore-error.png, explore-joints.png"
         )
     return 0
 

@@ -299,9 +299,11 @@ def test_cli_figures_regenerates_the_documentation_figures(tmp_path, capsys):
         assert (tmp_path / "images" / name).read_bytes().startswith(b"\x89PNG")
         assert name in out
     # every image the documentation shows comes from this command, except the
-    # benchmark's scaling plot, which `python -m benchmarks` draws
+    # benchmark's scaling plot, which `python -m benchmarks` draws, and the explorer's
+    # screenshots, which `python -m benchmarks.explore --screenshots` takes
     docs = Path(__file__).parents[1] / "docs"
     shown = set()
     for md in [*docs.glob("*.md"), docs.parent / "README.md"]:
         shown |= set(re.findall(r"images/([\w.-]+\.png)", md.read_text(encoding="utf-8")))
+    shown = {name for name in shown if not name.startswith("explore-")}
     assert shown - {"scaling.png"} <= set(files), shown - set(files)

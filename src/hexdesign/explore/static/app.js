@@ -298,7 +298,7 @@ function jointEntries() {
 function rotateY(n, deg) {  // turn a vector about the frame's y axis (the pyramid tilt)
   const t = (deg * Math.PI) / 180, c = Math.cos(t), s = Math.sin(t);
   const [x, y, z] = n.map(Number);
-  return [c * x + s * z, y, -s * x + c * z].map((v) => Number(v.toPrecision(12)));
+  return [c * x + s * z, y, -s * x + c * z].map((v) => Number(v.toPrecision(6)));
 }
 
 function jointsSection() {
