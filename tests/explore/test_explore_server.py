@@ -180,7 +180,8 @@ def test_problem_size_is_bounded(out_dir: Path, demo: dict[str, Any], client_cla
         for url in ("/api/region", "/api/export/geojson", "/api/export/report"):
             answer = _post(c, url, {"problem": demo})
             assert answer.status_code == 413
-            assert "exceeds the limit of 100" in answer.json()["error"]["message"]
+            message = answer.json()["error"]["message"]
+            assert "exceeds the limit of 100" in message and "--max-sets" in message
     assert not out_dir.exists()  # nothing written
 
 

@@ -257,7 +257,11 @@ def _regions(
             problem, tolerance=tolerance, bound=bound, window=window, max_sets=max_sets
         )
     except ProblemTooLargeError as exc:
-        raise InputError(str(exc).removeprefix("explorer: "), status=413) from None
+        message = str(exc).removeprefix("explorer: ")
+        message = message.replace(
+            "or raise max_sets)", "or start hexdesign explore with a larger --max-sets)"
+        )
+        raise InputError(message, status=413) from None
     if key:
         _CACHE.put(key, regions)
     return regions

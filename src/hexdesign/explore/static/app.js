@@ -24,7 +24,7 @@ const S = {
   aborts: {},             // channel -> AbortController of the request in flight
   region: null, details: null, check: null,
   selected: null,         // [R1, r1] of the design inspected
-  view: null, userView: false, lastWindow: null,
+  view: null, userView: false,
   fields: new Map(),      // path string -> element (inputs and containers), for errors
   numeric: new Set(),     // paths of number fields (a field cleared by the user stays one)
   pose: { trajectory: 0, s: 0, playing: false, az: -0.9, el: 0.45 },
@@ -500,6 +500,14 @@ function fitView() {
   S.view = { k, tx: m.l + pw / 2 - k * cx, ty: m.t + ph / 2 + k * cy };
 }
 
+function visibleShare(w) {  // the fraction of the window's area inside the view
+  const m = plane.margin;
+  const [x0, y1] = plane.toWorld(m.l, m.t), [x1, y0] = plane.toWorld(plane.w - m.r, plane.h - m.b);
+  const dx = Math.min(x1, w.R1[1]) - Math.max(x0, w.R1[0]), dy = Math.min(y1, w.r1[1]) - Math.max(y0, w.r1[0]);
+  const area = (w.R1[1] - w.R1[0]) * (w.r1[1] - w.r1[0]);
+  return dx > 0 && dy > 0 && area > 0 ? (dx * dy) / area : 0;
+}
+
 function ringsPath(geometry) {
   if (!geometry || !geometry.coordinates) return "";
   const polys = geometry.type === "Polygon" ? [geometry.coordinates] : geometry.type === "MultiPolygon" ? geometry.coordinates : [];
@@ -559,9 +567,9 @@ function applyView() {
 function drawRegion() {
   const r = S.region;
   const w = r.window;
-  const windowKey = JSON.stringify(w);
-  if (!S.view || (!S.userView && windowKey !== S.lastWindow)) fitView();
-  S.lastWindow = windowKey;
+  // Fit the window at first; later only when most of the new window is out of sight
+  // (a stroke moved by a slider changes the window a little: the view stays put).
+  if (!S.view || (!S.userView && visibleShare(w) < 0.6)) fitView();
   document.getElementById("window-rect").setAttribute("d", `M${w.R1[0]} ${w.r1[0]}H${w.R1[1]}V${w.r1[1]}H${w.R1[0]}Z`);
   document.getElementById("common").setAttribute("d", ringsPath(r.common));
   document.getElementById("inner").setAttribute("d", ringsPath(r.inner));
