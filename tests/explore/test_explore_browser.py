@@ -205,3 +205,48 @@ def test_unknown_keys_get_a_generic_editor(page: Any) -> None:
         assert note.inner_text() == exc.message
     else:  # it does: the region is computed with it
         page.wait_for_function(WAIT_DRAWN, arg=page.evaluate("() => window.__explore.S.gen"))
+
+
+def test_edits_in_a_burst_draw_only_the_last(page: Any) -> None:
+    """Each edit aborts the request before it: only the newest problem is drawn."""
+    gens = page.evaluate(
+        """() => {
+            window.__explore.drawLog.length = 0;
+            const s = document.querySelector('#all-rho_max'), out = [];
+            for (const v of [46, 47, 48, 49, 51]) {
+                s.value = String(v);
+                s.dispatchEvent(new Event('input', {bubbles: true}));
+                out.push(window.__explore.S.gen);
+            }
+            return out;
+        }"""
+    )
+    page.wait_for_function(WAIT_DRAWN, arg=gens[-1])
+    page.wait_for_timeout(300)  # an overtaken answer arriving late would be drawn by now
+    assert page.evaluate("() => window.__explore.drawLog") == [gens[-1]]
+    expected = hexdesign.allowable_region(hexdesign.parse_problem(_problem(page))).area
+    assert {leg["rho_max"] for leg in _problem(page)["legs"]} == {51}
+    assert float(page.locator("#area").get_attribute("data-area")) == pytest.approx(
+        expected, rel=1e-12
+    )
+
+
+def test_export_geojson_from_the_page(page: Any, tmp_path: Path, live_out: Path) -> None:
+    import json
+
+    with page.expect_download() as info:
+        page.locator("#export-geojson").click()
+    saved = tmp_path / "regions.geojson"
+    info.value.save_as(saved)
+    data = json.loads(saved.read_text(encoding="utf-8"))
+    assert data == json.loads((live_out / "regions.geojson").read_text(encoding="utf-8"))
+    whole = [
+        f
+        for f in data["features"]
+        if f["properties"]["region"] == "allowable"
+        and "leg" not in f["properties"]
+        and "bound" not in f["properties"]
+    ]
+    assert [f["properties"]["area"] for f in whole] == [
+        hexdesign.allowable_region(hexdesign.parse_problem(_problem(page))).area
+    ]

@@ -8,6 +8,7 @@ import re
 import signal
 import subprocess
 import sys
+import time
 import urllib.request
 from pathlib import Path
 from typing import Any
@@ -151,3 +152,33 @@ def test_other_host_warns(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["explore", "--no-browser", "--host", "192.0.2.1"]) == 2
     err = capsys.readouterr().err
     assert "warning: listening on 192.0.2.1" in err and "cannot listen on 192.0.2.1" in err
+
+
+def test_opens_the_browser(tmp_path: Path) -> None:
+    """Without --no-browser the page is opened with the webbrowser module ($BROWSER here)."""
+    pytest.importorskip("starlette")
+    record = tmp_path / "opened.txt"
+    script = tmp_path / "browser.py"
+    script.write_text(
+        f"import sys, pathlib; pathlib.Path({str(record)!r}).write_text(sys.argv[1])\n"
+    )
+    env = dict(os.environ, PYTHONUNBUFFERED="1", BROWSER=f"{sys.executable} {script} %s")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "hexdesign", "explore", "--out", str(tmp_path / "out")],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
+    try:
+        assert proc.stdout is not None
+        url = re.search(r"(http://127\.0\.0\.1:\d+/)", proc.stdout.readline())
+        assert url is not None
+        for _ in range(200):
+            if record.exists() and record.read_text():
+                break
+            time.sleep(0.05)
+        assert record.read_text() == url.group(1)
+    finally:
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=15)

@@ -31,7 +31,7 @@ const S = {
   initial: null,
 };
 // Hooks for the tests and the benchmark (read only).
-window.__explore = { S, drawn: { gen: -1, t: 0 }, detailsDrawn: { gen: -1, t: 0 }, checked: 0 };
+window.__explore = { S, drawn: { gen: -1, t: 0 }, detailsDrawn: { gen: -1, t: 0 }, checked: 0, drawLog: [] };
 
 // ------------------------------------------------------------------ small helpers
 
@@ -93,7 +93,7 @@ async function post(channel, url, body) {
       body: JSON.stringify(body), signal: ctrl.signal,
     });
     const type = res.headers.get("content-type") || "";
-    const data = type.includes("json") ? await res.json() : await res.text();
+    const data = type.startsWith("application/json") ? await res.json() : await res.text();
     return { status: res.status, data, headers: res.headers };
   } catch (err) {
     if (err.name === "AbortError") return null;
@@ -121,7 +121,11 @@ async function requestRegion(gen) {
   clearErrors();
   S.region = res.data;
   drawRegion();
-  afterPaint(() => { window.__explore.drawn = { gen, t: performance.now() }; });
+  afterPaint(() => {
+    window.__explore.drawn = { gen, t: performance.now() };
+    window.__explore.drawLog.push(gen);
+    if (window.__explore.drawLog.length > 100) window.__explore.drawLog.shift();
+  });
   requestDetails(gen, body);
   if (S.selected) requestCheck(S.selected[0], S.selected[1], { keepPose: true });
 }
