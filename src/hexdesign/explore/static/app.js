@@ -394,7 +394,10 @@ function generic(value, path) {
     S.fields.set(key, list);
     value.forEach((item, i) => {
       const isObject = item && typeof item === "object" && !Array.isArray(item);
-      const remove = el("button", { class: "small", text: "×", title: "remove", onclick: () => { value.splice(i, 1); buildControls(); edited(); } });
+      // The last item stays (a problem needs a trajectory, a path a point): no dead end.
+      const remove = value.length > 1
+        ? el("button", { class: "small", text: "×", title: "remove", onclick: () => { value.splice(i, 1); buildControls(); edited(); } })
+        : null;
       if (isObject) {
         const card = el("div", { class: "card", "data-path": pathText([...path, i]) });
         card.append(el("div", { class: "card-head" }, el("span", { text: `${path[path.length - 1]} ${i}${item.name ? ": " + item.name : ""}` }), remove));
