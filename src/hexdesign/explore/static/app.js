@@ -113,11 +113,14 @@ function edited() {
   requestRegion(S.gen);
 }
 
+function busy(on) { document.getElementById("busy").hidden = !on; }
+
 async function requestRegion(gen) {
   const body = requestBody({ generation: gen });
+  busy(true);
   const res = await post("region", "/api/region", body);
   if (!res || gen !== S.gen || res.status === 409) return;
-  if (res.status !== 200) { showError(res.data.error); return; }
+  if (res.status !== 200) { busy(false); showError(res.data.error); return; }
   clearErrors();
   S.region = res.data;
   drawRegion();
@@ -133,6 +136,7 @@ async function requestRegion(gen) {
 async function requestDetails(gen, body) {
   const res = await post("details", "/api/details", body);
   if (!res || gen !== S.gen || res.status === 409) return;
+  busy(false);
   if (res.status !== 200) { showError(res.data.error); return; }
   S.details = res.data;
   drawDetails();
