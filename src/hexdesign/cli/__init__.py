@@ -29,17 +29,20 @@ from hexdesign.cli.common import (
 
 __all__ = ["COMMAND_MODULES", "EXIT_INVALID", "EXIT_OK", "EXIT_USAGE", "UsageError", "main"]
 
-#: The command modules, in the order of ``hexdesign --help``.
+#: The command modules, in the order of ``hexdesign --help``: one per command, each
+#: with ``register(subparsers)``. The explorer sits above the CLI (it is an app of its
+#: own), so its command module lives in its package and is found here by name.
 COMMAND_MODULES: tuple[str, ...] = (
-    "region",
-    "check",
-    "figure3",
-    "demo",
-    "examples",
-    "design",
-    "report",
-    "figures",
-    "optimize",
+    "hexdesign.cli.region",
+    "hexdesign.cli.check",
+    "hexdesign.cli.figure3",
+    "hexdesign.cli.demo",
+    "hexdesign.cli.examples",
+    "hexdesign.cli.design",
+    "hexdesign.cli.report",
+    "hexdesign.cli.figures",
+    "hexdesign.cli.optimize",
+    "hexdesign.explore.command",
 )
 
 
@@ -57,7 +60,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--debug", action="store_true", help="show a traceback on errors")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     for name in COMMAND_MODULES:
-        importlib.import_module(f"hexdesign.cli.{name}").register(sub)
+        importlib.import_module(name).register(sub)
     return p
 
 
