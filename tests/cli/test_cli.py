@@ -103,7 +103,7 @@ def test_debug_shows_a_traceback(capsys):
 
 
 def test_check_exit_codes(capsys):
-    assert main(["check", DEMO, "--R1", "37.5", "--r1", "9.4"]) == 0
+    assert main(["check", DEMO, "--R1", "346.6", "--r1", "219.2"]) == 0
     assert "VALID" in capsys.readouterr().out
     assert main(["check", DEMO, "--R1", "20", "--r1", "10"]) == 1
     out = capsys.readouterr().out
@@ -118,14 +118,14 @@ def test_check_json_single(capsys):
 
 def test_check_designs_csv(tmp_path, capsys):
     csv = tmp_path / "d.csv"
-    csv.write_text("R1,r1\n37.5,9.4\n20,10\n")
+    csv.write_text("R1,r1\n346.6,219.2\n20,10\n")
     assert main(["check", DEMO, "--designs", str(csv), "--json"]) == 1
     rows = json.loads(capsys.readouterr().out)
     assert [(r["R1"], r["r1"], r["valid"]) for r in rows] == [
-        (37.5, 9.4, True),
+        (346.6, 219.2, True),
         (20.0, 10.0, False),
     ]
-    csv.write_text("R1,r1\n37.5,9.4\n")
+    csv.write_text("R1,r1\n346.6,219.2\n")
     assert main(["check", DEMO, "--designs", str(csv)]) == 0
 
 

@@ -12,7 +12,7 @@ import shapely
 
 import hexdesign
 from hexdesign.cli import main
-from hexdesign.design.choice import CIRCLE_POINTS, best_design, design_parts
+from hexdesign.design.choice import CIRCLE_POINTS, Requirements, best_design, design_parts
 
 EXAMPLES = Path(__file__).parents[2] / "src" / "hexdesign" / "examples"
 DATA = Path(__file__).parents[1] / "data"
@@ -54,11 +54,13 @@ def test_the_tolerance_circle_lies_in_the_inner_region(chosen):
     assert t > 0
     circle = shapely.Point(choice.R1, choice.r1).buffer(t, quad_segs=256)
     assert circle.within(region.buffer(1e-9))
-    # the radius is the exact distance to the boundary: a slightly larger circle leaves it
-    assert shapely.distance(shapely.Point(choice.R1, choice.r1), region.boundary) == pytest.approx(
-        t, rel=1e-12
-    )
-    assert not shapely.Point(choice.R1, choice.r1).buffer(t * 1.01 + 1e-9).within(region)
+    # the radius is the exact distance to the boundary of the buildable part it was
+    # chosen in: a slightly larger circle leaves it
+    part = choice.best.geometry
+    assert part.within(region.buffer(1e-9))
+    centre = shapely.Point(choice.R1, choice.r1)
+    assert shapely.distance(centre, part.boundary) == pytest.approx(t, rel=1e-12)
+    assert not centre.buffer(t * 1.01 + 1e-9).within(part)
     assert choice.best.tolerance_each == pytest.approx(t / np.sqrt(2))
 
 
@@ -77,9 +79,10 @@ def test_random_designs_inside_the_circle_pass_check(chosen):
 
 
 def test_no_point_is_much_deeper_than_the_chosen_one(chosen):
-    """The reported radius is within ``accuracy`` of the largest inscribed circle."""
+    """The reported radius is within ``accuracy`` of the largest circle inscribed in the
+    designs that meet the requirements."""
     _, choice = chosen
-    region = choice.regions.common
+    region = shapely.union_all([p.geometry for p in choice.parts])
     x0, y0, x1, y1 = region.bounds
     rng = np.random.default_rng(7)
     pts = shapely.points(rng.uniform([x0, y0], [x1, y1], size=(4000, 2)))
@@ -92,7 +95,7 @@ def test_no_point_is_much_deeper_than_the_chosen_one(chosen):
 def _split(inner):
     """The inner region cut in two by a band through its middle (every point still valid)."""
     x0, y0, x1, y1 = inner.common.bounds
-    cx = x0 + 0.62 * (x1 - x0)
+    cx = x0 + 0.7 * (x1 - x0)
     band = shapely.box(cx - 0.02 * (x1 - x0), y0 - 1, cx + 0.02 * (x1 - x0), y1 + 1)
     return dataclasses.replace(inner, common=inner.common.difference(band))
 
@@ -102,7 +105,7 @@ def test_several_parts_are_listed_best_first():
     inner = hexdesign.allowable_region(problem, bound="inner")
     split = _split(inner)
     assert len(split.common.geoms) == 2
-    choice = best_design(problem, regions=split)
+    choice = best_design(problem, regions=split, requirements=Requirements.none())
     assert choice and len(choice.parts) == 2
     tolerances = [p.tolerance for p in choice.parts]
     assert tolerances == sorted(tolerances, reverse=True)
@@ -168,13 +171,13 @@ def test_tolerance_is_passed_to_the_regions():
 def _bogus(problem):
     """An 'inner' region holding invalid designs: what a bug in the regions would give."""
     inner = hexdesign.allowable_region(problem, bound="inner")
-    return dataclasses.replace(inner, common=shapely.box(1.0, 30.0, 5.0, 34.0))
+    return dataclasses.replace(inner, common=shapely.box(10.0, 300.0, 50.0, 340.0))
 
 
 def test_a_failed_verification_is_loud():
     problem = hexdesign.example_problem("demo")
     with pytest.warns(RuntimeWarning, match="hexdesign bug"):
-        choice = best_design(problem, regions=_bogus(problem))
+        choice = best_design(problem, regions=_bogus(problem), requirements=Requirements.none())
     assert choice.found and not choice.verified and not choice
     reasons = choice.reasons()
     assert reasons and reasons[0].startswith("chosen design: leg")
@@ -192,6 +195,16 @@ JSON_KEYS = {
     "tolerance_each",
     "accuracy",
     "empty_reason",
+    "units",
+    "buildable",
+    "turned",
+    "condition",
+    "condition_length",
+    "singularity_margin",
+    "binding",
+    "warnings",
+    "requirements",
+    "requirement",
     "parts",
     "region",
     "kinds_modelled",
@@ -205,7 +218,9 @@ JSON_KEYS = {
 def test_cli_design_prints_the_design_and_exits_0(capsys):
     assert main(["design", DEMO]) == 0
     out = capsys.readouterr().out
-    assert "design:    R1 = " in out and "tolerance: " in out
+    assert "design to build: R1 = 346.6" in out and "mm, r1 = 219.2" in out
+    assert "tolerance: " in out and "worst condition number: " in out
+    assert "singularity margin: " in out and "binding: length" in out and "warning" not in out
     assert "verification (check, independent of the regions): VALID" in out
     assert "tolerance circle: 32 points checked, all valid" in out
 
@@ -238,6 +253,7 @@ def test_cli_design_empty_region_exits_1(capsys):
     assert main(["design", BOTH]) == 1
     out = capsys.readouterr().out
     assert "no design: the allowable region is empty" in out and "because leg" in out
+    assert "design to build" not in out
     assert main(["design", BOTH, "--json"]) == 1
     data = json.loads(capsys.readouterr().out)
     assert set(data) == JSON_KEYS
@@ -266,7 +282,7 @@ def test_cli_design_verification_failure_exits_3(monkeypatch, capsys):
     problem = hexdesign.example_problem("demo")
     bogus = _bogus(problem)
     monkeypatch.setattr(design, "allowable_region", lambda *a, **k: bogus)
-    assert main(["design", DEMO]) == 3
+    assert main(["design", DEMO, "--no-buildable"]) == 3
     captured = capsys.readouterr()
     assert "BUG" in captured.err and "leg" in captured.err
     assert "INVALID" in captured.out
@@ -279,7 +295,7 @@ def test_plot_design_draws_the_region_circles_and_the_design():
 
     problem = hexdesign.example_problem("demo")
     inner = hexdesign.allowable_region(problem, bound="inner")
-    choice = best_design(problem, regions=_split(inner))
+    choice = best_design(problem, regions=_split(inner), requirements=Requirements.none())
     fig, ax = plt.subplots()
     artists = plot_design(choice, ax)
     circles = [a for a in artists if type(a).__name__ == "Circle"]

@@ -12,6 +12,7 @@ the exact classification changes within ``eps`` of the position.
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -81,7 +82,8 @@ def _grid(window, n):
     return X.ravel(), Y.ravel()
 
 
-DEMO = hexdesign.example_problem("demo")
+# Designs and heights in the units of the strokes-25-50 problem (the demo before 0.1).
+DEMO = hexdesign.load_problem(Path(__file__).parents[1] / "data" / "strokes-25-50.yaml")
 JOINTS = parse_problem(
     {
         "name": "paper angles with a pyramid and a cone",

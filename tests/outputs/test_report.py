@@ -170,7 +170,7 @@ def test_boundary_attribution_names_a_leg_at_every_sample():
     # each sample is on its leg's region boundary (or the window edge, leg 0)
     assert np.all(attribution.distances <= 1e-9 * regions.window.size)
     window_edge = [j for j, leg in enumerate(attribution.legs) if leg == 0]
-    assert window_edge and all(attribution.points[j, 1] == 0.0 for j in window_edge)
+    assert window_edge and all(0.0 in attribution.points[j] for j in window_edge)
     assert all(
         k == "length" for leg, k in zip(attribution.legs, attribution.kinds, strict=True) if leg
     )

@@ -11,12 +11,19 @@ import json
 import sys
 from typing import TYPE_CHECKING, Any
 
+from hexdesign.cli.buildable import (
+    add_requirement_args,
+    choice_lines,
+    describe_requirements,
+    requirements_from,
+)
 from hexdesign.cli.common import (
     EXIT_BUG,
     EXIT_INVALID,
     EXIT_OK,
     TOLERANCE_HELP,
     load_problem_arg,
+    progress_bar,
     tolerance_arg,
 )
 
@@ -30,29 +37,36 @@ def register(subparsers: Any) -> None:
     """Add the ``design`` subcommand."""
     d = subparsers.add_parser(
         "design",
-        help="choose the design deepest inside the allowable region, with its tolerance",
-        description="Choose the design (R1, r1) deepest inside the inner allowable region: the "
-        "centre of its largest inscribed circle, whose radius is the manufacturing tolerance. "
-        "The design is verified by 'check'. Exit 0: a verified design; 1: the region is empty; "
-        "2: bad input; 3: the verification failed (a bug, please report it).",
+        help="choose the design to build: deepest inside the allowable region, buildable",
+        description="Choose the design (R1, r1) deepest inside the inner allowable region "
+        "among the buildable ones (positive radii, a tolerance of at least 0.5%% of the "
+        "window, certified singularity-free, worst condition number <= 25): the centre of "
+        "their largest inscribed circle, whose radius is the manufacturing tolerance. The "
+        "design is verified by 'check'. Exit 0: a verified design; 1: no design (the region "
+        "is empty, or no design meets the requirements); 2: bad input; 3: the verification "
+        "failed (a bug, please report it).",
     )
     d.add_argument("problem", help="problem file (YAML or JSON)")
     d.add_argument("--json", action="store_true", help="print the result as JSON")
     d.add_argument("--tolerance", type=float, default=None, help=TOLERANCE_HELP)
+    add_requirement_args(d)
     d.set_defaults(handler=_cmd_design)
 
 
 def _cmd_design(args: argparse.Namespace) -> int:
     tolerance = tolerance_arg(args.tolerance)
+    requirements = requirements_from(args)
     import warnings
 
     from hexdesign.design.choice import best_design
 
     problem = load_problem_arg(args.problem)
-    with warnings.catch_warnings():
+    with progress_bar(not args.json) as progress, warnings.catch_warnings():
         # The failure is reported below, on stderr and in the exit code.
         warnings.simplefilter("ignore", RuntimeWarning)
-        choice = best_design(problem, tolerance=tolerance)
+        if progress is not None:
+            progress("regions, singularity-free region, conditioning", 0, 1)
+        choice = best_design(problem, tolerance=tolerance, requirements=requirements)
     if args.json:
         print(json.dumps(choice.to_dict(), indent=2, allow_nan=False))
     else:
@@ -78,23 +92,16 @@ def _design_exit(choice: DesignChoice) -> int:
 def _print_choice(choice: DesignChoice) -> None:
     regions = choice.regions
     print(f"problem: {regions.problem.name or regions.problem.source}")
+    print(describe_requirements(choice))
+    choice_lines(choice, sys.stdout)
     if not choice.parts:
-        print("no design: the allowable region is empty")
-        print(f"  because {choice.empty_reason}")
         return
-    best = choice.parts[0]
-    print(f"design:    R1 = {best.R1:.6g}, r1 = {best.r1:.6g}  (deepest point of the inner region)")
-    print(
-        f"tolerance: {best.tolerance:.6g}: every design within this distance of (R1, r1) "
-        "meets every requirement"
-    )
-    print(
-        f"           (R1 and r1 each within +-{best.tolerance_each:.6g}; accuracy {best.accuracy:.2g})"
-    )
+    u = f" {choice.problem.units}^2" if choice.problem.units else ""
     n = len(choice.parts)
     print(
-        f"region:    inner bound, area {regions.area:.6g}, {n} part{'s' if n > 1 else ''}, "
-        f"boundary error <= {regions.error_bound:.2g}"
+        f"region:    inner bound, area {regions.area:.6g}{u}, boundary error <= "
+        f"{regions.error_bound:.2g}; chosen among {n} part{'s' if n > 1 else ''} that meet "
+        "the requirements"
     )
     if n > 1:
         print("parts (best first):")
@@ -104,7 +111,7 @@ def _print_choice(choice: DesignChoice) -> None:
                 f"  {k}. R1 = {part.R1:.6g}, r1 = {part.r1:.6g}, tolerance {part.tolerance:.4g}, "
                 f"area {part.area:.4g}: {state}"
             )
-    verdict = best.verdict
+    verdict = choice.verdict
     assert verdict is not None
     state = "VALID" if verdict else "INVALID"
     kinds = ", ".join(verdict.kinds) or "none"
@@ -119,6 +126,9 @@ def _print_choice(choice: DesignChoice) -> None:
             f"  tolerance circle: {circle.points} points checked, {state} "
             f"(worst margin {circle.margin:.4g})"
         )
+    if choice.built_verdict is not None:
+        state = "VALID" if choice.built_verdict else "INVALID"
+        print(f"  the design with turned attachments, checked as built: {state}")
     missing = [k for k in choice.kinds_modelled if k not in choice.kinds_verified]
     if missing:
         print(f"  not independently verified: {', '.join(missing)} (check does not check them)")

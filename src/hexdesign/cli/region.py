@@ -14,6 +14,7 @@ from hexdesign.cli.common import (
     check_plot_suffix,
     check_writable,
     load_problem_arg,
+    progress_bar,
     use_agg,
 )
 
@@ -42,6 +43,12 @@ def register(subparsers: Any) -> None:
         help="also compute the guaranteed inner and outer bounds (GeoJSON features "
         "with 'bound', and their Hausdorff gap in the summary)",
     )
+    r.add_argument(
+        "--singularity-free",
+        action="store_true",
+        help="also compute the certified singularity-free region (6 legs): GeoJSON features "
+        "with region 'singularity_free', bound 'inner' (and 'outer' with --bounds)",
+    )
     r.set_defaults(handler=_cmd_region)
 
 
@@ -52,19 +59,40 @@ def _cmd_region(args: argparse.Namespace) -> int:
         raise UsageError(f"--tolerance: expected a number in (0, 0.1), got {args.tolerance}")
     from hexdesign.regions import DEFAULT_TOLERANCE, allowable_region
 
-    problem = load_problem_arg(args.problem)
+    problem = _load_problem_or_example(args.problem)
     tolerance = args.tolerance or DEFAULT_TOLERANCE
-    regions = allowable_region(problem, tolerance=tolerance)
-    bounds = []
-    if args.bounds:
-        bounds = [
-            allowable_region(problem, tolerance=tolerance, bound=b, window=regions.window)
-            for b in ("inner", "outer")
-        ]
-    write_region_outputs(regions, args.geojson, args.plot, bounds)
+    with progress_bar(not args.json) as progress:
+        if progress is not None:
+            progress("allowable regions", 0, 3)
+        regions = allowable_region(problem, tolerance=tolerance)
+        bounds = []
+        if args.bounds:
+            if progress is not None:
+                progress("inner and outer bounds", 1, 3)
+            bounds = [
+                allowable_region(problem, tolerance=tolerance, bound=b, window=regions.window)
+                for b in ("inner", "outer")
+            ]
+        free = None
+        if args.singularity_free:
+            from hexdesign.check.singularity import require_six_legs
+            from hexdesign.design.singularity import singularity_free_region
+
+            require_six_legs(problem, "--singularity-free")
+            if progress is not None:
+                progress("singularity-free region", 2, 3)
+            free = singularity_free_region(problem, window=regions.window)
+    extra = []
+    if free is not None:
+        from hexdesign.outputs.geojson import singularity_features
+
+        extra = singularity_features(free)[: 2 if args.bounds else 1]
+    write_region_outputs(regions, args.geojson, args.plot, bounds, extra)
     summary = regions.summary()
     if bounds:
         summary["bounds_gap"] = bounds_gap(*bounds)
+    if free is not None:
+        summary["singularity_free"] = free.summary()
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
@@ -75,7 +103,29 @@ def _cmd_region(args: argparse.Namespace) -> int:
                 f"guaranteed bounds: inner area {gap['inner_area']:.6g}, outer area "
                 f"{gap['outer_area']:.6g}, Hausdorff gap {gap['hausdorff']:.3g}"
             )
+        if free is not None:
+            print(
+                f"singularity-free (certified): inner area {free.inner.area:.6g}, outer area "
+                f"{free.outer.area:.6g}, error bound {free.error_bound:.3g}"
+            )
+        written = [f for f in (args.geojson, args.plot) if f]
+        if written:
+            print(f"wrote {' and '.join(written)}")
     return EXIT_OK
+
+
+def _load_problem_or_example(path: str) -> Any:
+    """The problem file; a missing file named like an example says how to get the example."""
+    from pathlib import Path
+
+    from hexdesign.model.loading import example_names
+
+    if not Path(path).exists() and path in example_names():
+        raise UsageError(
+            f"{path}: no such file; '{path}' is the name of a built-in example: write it to a "
+            f"file with 'hexdesign examples {path} > {path}.yaml', or run 'hexdesign demo'"
+        )
+    return load_problem_arg(path)
 
 
 def bounds_gap(inner: Regions, outer: Regions) -> dict[str, float]:
@@ -94,13 +144,20 @@ def bounds_gap(inner: Regions, outer: Regions) -> dict[str, float]:
 
 
 def write_region_outputs(
-    regions: Regions, geojson: str | None, plot: str | None, bounds: Sequence[Regions] = ()
+    regions: Regions,
+    geojson: str | None,
+    plot: str | None,
+    bounds: Sequence[Regions] = (),
+    extra: Sequence[dict[str, Any]] = (),
 ) -> None:
+    """Write the regions' GeoJSON (with ``extra`` features appended) and their plot."""
     from hexdesign.outputs.files import write_atomic
     from hexdesign.outputs.geojson import to_geojson
 
     if geojson:
-        write_atomic(geojson, json.dumps(to_geojson(regions, bounds=bounds)) + "\n")
+        collection = to_geojson(regions, bounds=bounds)
+        collection["features"] += list(extra)
+        write_atomic(geojson, json.dumps(collection) + "\n")
     if plot:
         use_agg()
         import matplotlib.pyplot as plt

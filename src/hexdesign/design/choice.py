@@ -25,6 +25,32 @@ from the centre to the inner region's boundary, with :func:`shapely.distance`; s
 The inner polygon lies inside the exact region; the exact region's best circle
 may be larger by about the region's ``error_bound`` as well.
 
+Buildable by default
+--------------------
+A point of the region is a valid design, not always one an engineer would build.
+By default (:class:`Requirements`) the design is chosen among those that also
+
+* have **positive radii**: a window of negative radii is the paper's Figure 7
+  convention. By equation (1), ``A_iO = -R_1 (cos alpha_i, sin alpha_i, 0)``, so
+  ``R1 -> -R1`` is ``alpha_i -> alpha_i + 180``, and ``r1 -> -r1`` is
+  ``beta_i -> beta_i + 180``: a design of negative radii is built as the positive
+  one with those attachments turned by 180 degrees (:attr:`DesignChoice.turned`,
+  :attr:`DesignChoice.built`, verified by :func:`hexdesign.check_design` too);
+* lie in the **certified singularity-free region**
+  (:func:`hexdesign.design.singularity.singularity_free_region`, inner bound);
+* have a **worst condition number** of at most :data:`MAX_CONDITION` (25) for the
+  Jacobian whose moment columns are divided by the neutral length
+  ``L = (R1 + r1) / 2`` (:func:`hexdesign.design.indices.neutral_length`),
+  sampled at :data:`CONDITION_SAMPLES` lambdas a segment on a grid of designs
+  (:data:`CONDITION_GRID` a side) and recomputed at the chosen design;
+* have a **tolerance** of at least a floor, by default :data:`FLOOR_FRACTION`
+  (0.5 %) of the window's larger side.
+
+When no design meets them all, the choice is falsy with no parts, and
+:attr:`DesignChoice.requirement` names the requirement that empties it and
+:attr:`DesignChoice.empty_reason` says by how much. ``Requirements.none()``
+chooses in the whole inner region, as the paper does.
+
 Verification
 ------------
 The chosen design of every part is verified by :func:`hexdesign.check_design`,
@@ -37,8 +63,10 @@ Examples
 --------
 >>> import hexdesign
 >>> choice = best_design(hexdesign.example_problem("demo"))
->>> bool(choice), choice.verified, round(choice.tolerance, 1)
-(True, True, 2.3)
+>>> bool(choice), choice.verified, choice.buildable, choice.condition <= MAX_CONDITION
+(True, True, True, True)
+>>> 1 / 3 <= choice.r1 / choice.R1 <= 1
+True
 >>> empty = best_design(hexdesign.example_problem("merlet-trajectory0"))
 >>> bool(empty), empty.parts, "leg" in empty.empty_reason
 (False, (), True)
@@ -53,24 +81,39 @@ from typing import Any
 
 import numpy as np
 import shapely
+import shapely.ops
 
 from hexdesign.check import Verdict, check_designs
-from hexdesign.model.problem import Problem
+from hexdesign.model.problem import Leg, Problem, Window
 from hexdesign.regions import DEFAULT_TOLERANCE, Regions, allowable_region
 
 __all__ = [
     "CIRCLE_POINTS",
+    "CONDITION_GRID",
+    "CONDITION_SAMPLES",
+    "FLOOR_FRACTION",
+    "MAX_CONDITION",
     "CircleCheck",
     "DesignChoice",
     "DesignPart",
+    "Requirements",
     "best_design",
     "design_parts",
+    "well_conditioned",
 ]
 
 #: Points of the tolerance circle that :func:`best_design` verifies.
 CIRCLE_POINTS = 32
 #: The inscribed-circle search stops within this fraction of a part's size.
 RELATIVE_ACCURACY = 1e-6
+#: The default tolerance floor, as a fraction of the window's larger side.
+FLOOR_FRACTION = 0.005
+#: The default bound on the worst condition number (moment columns divided by L).
+MAX_CONDITION = 25.0
+#: Lambdas per segment for the conditioning of the grid of designs.
+CONDITION_SAMPLES = 9
+#: Grid points along each side of a part's box for the conditioning.
+CONDITION_GRID = 48
 # The circle is verified slightly inside, so that rounding at a tangent vertex
 # (which lies on an exact constraint boundary) cannot fail it.
 _SHRINK = 1.0 - 1e-9
@@ -166,11 +209,69 @@ class CircleCheck:
 
 
 @dataclass(frozen=True)
+class Requirements:
+    """What a design must have, beyond the allowable region, to be chosen.
+
+    Attributes
+    ----------
+    positive
+        Positive radii (negative ones are turned into positive ones with the
+        attachments turned by 180 degrees).
+    tolerance_floor
+        The smallest tolerance accepted, in length units; None: :data:`FLOOR_FRACTION`
+        of the window's larger side.
+    singularity_free
+        Inside the certified singularity-free region.
+    max_condition
+        The largest worst condition number accepted (None: no bound).
+    length
+        ``L`` of the conditioning; None: the neutral length ``(R1 + r1) / 2``.
+    """
+
+    positive: bool = True
+    tolerance_floor: float | None = None
+    singularity_free: bool = True
+    max_condition: float | None = MAX_CONDITION
+    length: float | None = None
+
+    def __post_init__(self) -> None:
+        floor = self.tolerance_floor
+        if floor is not None and not (math.isfinite(floor) and floor >= 0):
+            raise ValueError(f"tolerance_floor: expected a length >= 0, got {floor!r}")
+        kmax = self.max_condition
+        if kmax is not None and not (kmax >= 1):
+            raise ValueError(f"max_condition: expected a number >= 1, got {kmax!r}")
+        if self.length is not None and not (math.isfinite(self.length) and self.length > 0):
+            raise ValueError(f"length: expected a length > 0, got {self.length!r}")
+
+    @classmethod
+    def none(cls) -> Requirements:
+        """No requirement beyond the allowable region (the paper's choice)."""
+        return cls(positive=False, tolerance_floor=0.0, singularity_free=False, max_condition=None)
+
+    def floor(self, window: Window) -> float:
+        """The tolerance floor for ``window``, in length units."""
+        if self.tolerance_floor is not None:
+            return float(self.tolerance_floor)
+        return FLOOR_FRACTION * window.size
+
+    def to_dict(self, window: Window) -> dict[str, Any]:
+        return {
+            "positive": self.positive,
+            "tolerance_floor": self.floor(window),
+            "singularity_free": self.singularity_free,
+            "max_condition": self.max_condition,
+            "length": "neutral: (R1 + r1) / 2" if self.length is None else self.length,
+        }
+
+
+@dataclass(frozen=True)
 class DesignChoice:
     """The chosen design of a problem, its tolerance, and its verification.
 
-    True iff a design exists and it passed the independent check. An empty
-    region gives a falsy choice with :attr:`empty_reason` and no parts.
+    True iff a design meets every requirement and passed the independent check.
+    An empty region, or one where nothing meets the requirements, gives a falsy
+    choice with :attr:`empty_reason` (and :attr:`requirement`) and no parts.
 
     Attributes
     ----------
@@ -179,12 +280,44 @@ class DesignChoice:
     regions
         The inner regions the design was chosen in.
     parts
-        One :class:`DesignPart` per connected part of the common region, best
-        (largest tolerance) first; empty when the region is.
+        One :class:`DesignPart` per connected part of the set chosen in (the inner
+        common region within the requirements), best first, in the regions'
+        coordinates (signed radii); empty when there is no design.
     circle
         The check of the best part's tolerance circle (None when empty).
     empty_reason
-        Why there is no design ('' when there is one).
+        Why there is no design ('' when there is one), with the numbers.
+    requirements
+        The requirements the design was chosen under.
+    requirement
+        The requirement that leaves no design ('' when there is one, or when the
+        allowable region itself is empty): ``"positive radii"``,
+        ``"singularity-free"``, ``"condition number"`` or ``"tolerance floor"``.
+    turned
+        ``(base, platform)``: whether the attachments are turned by 180 degrees
+        (``alpha + 180``, ``beta + 180``) to give the design positive radii.
+    built
+        The problem with the attachments so turned (``problem`` itself if not).
+    built_verdict
+        :func:`hexdesign.check_design` of the built design on ``built`` (None when
+        no attachment is turned: then it is :attr:`verdict`).
+    condition
+        The design's worst condition number (moment columns divided by
+        ``length``), sampled at :data:`hexdesign.design.indices.DEFAULT_SAMPLES`.
+    length
+        That ``L``.
+    singularity_margin
+        The distance from the design to the nearest design of the window not
+        certified singularity-free (``inf`` when every one is; NaN when the
+        singularity-free region was not computed).
+    binding
+        What the tolerance circle touches: the constraint, leg and trajectory that
+        bound it, or the requirement.
+    floor
+        The tolerance floor applied.
+    notes
+        Plain warnings: a tolerance under the floor, a near-singular design, a
+        design on the window's edge.
     """
 
     problem: Problem = field(repr=False)
@@ -192,10 +325,21 @@ class DesignChoice:
     parts: tuple[DesignPart, ...]
     circle: CircleCheck | None = None
     empty_reason: str = ""
+    requirements: Requirements = field(default_factory=Requirements)
+    requirement: str = ""
+    turned: tuple[bool, bool] = (False, False)
+    built: Problem | None = field(default=None, repr=False)
+    built_verdict: Verdict | None = field(default=None, repr=False)
+    condition: float = math.nan
+    length: float = math.nan
+    singularity_margin: float = math.nan
+    binding: str = ""
+    floor: float = 0.0
+    notes: tuple[str, ...] = ()
 
     @property
     def found(self) -> bool:
-        """Whether the region has a design at all (before verification)."""
+        """Whether a design meets the requirements (before verification)."""
         return bool(self.parts)
 
     @property
@@ -205,10 +349,51 @@ class DesignChoice:
             bool(self.parts)
             and all(part.verified for part in self.parts)
             and bool(self.circle and self.circle.valid)
+            and (self.built_verdict is None or self.built_verdict.valid)
+        )
+
+    @property
+    def buildable(self) -> bool:
+        """Whether the design meets every requirement (its measured numbers agree)."""
+        if not self.parts:
+            return False
+        req = self.requirements
+        tol = self.parts[0].tolerance
+        kmax = req.max_condition
+        return (
+            tol >= self.floor
+            and (kmax is None or self.condition <= kmax)
+            and (not req.singularity_free or self.singularity_margin > 0)
+            and (not req.positive or ((self.R1 or 0.0) > 0 and (self.r1 or 0.0) > 0))
         )
 
     def __bool__(self) -> bool:
         return self.verified
+
+    def __repr__(self) -> str:
+        if not self.parts:
+            return f"DesignChoice(no design: {self.empty_reason})"
+        return (
+            f"DesignChoice(R1={self.R1:.6g}, r1={self.r1:.6g}, tolerance={self.tolerance:.4g}, "
+            f"condition={self.condition:.3g}, verified={self.verified})"
+        )
+
+    def _repr_html_(self) -> str:
+        from html import escape
+
+        if not self.parts:
+            return f"<p><b>No design</b>: {escape(self.empty_reason)}</p>"
+        rows = [
+            ("R1, r1", f"{self.R1:.6g}, {self.r1:.6g}"),
+            ("tolerance", f"{self.tolerance:.4g} (floor {self.floor:.4g})"),
+            ("worst condition number", f"{self.condition:.3g}"),
+            ("singularity margin", f"{self.singularity_margin:.4g}"),
+            ("binding", self.binding),
+            ("verified", "yes" if self.verified else "NO"),
+            *(("warning", note) for note in self.notes),
+        ]
+        body = "".join(f"<tr><th>{escape(k)}</th><td>{escape(v)}</td></tr>" for k, v in rows)
+        return f"<table>{body}</table>"
 
     @property
     def best(self) -> DesignPart | None:
@@ -216,14 +401,19 @@ class DesignChoice:
         return self.parts[0] if self.parts else None
 
     @property
+    def signs(self) -> tuple[float, float]:
+        """``(-1 or 1, -1 or 1)``: the signs of the chosen design in the regions' plane."""
+        return (-1.0 if self.turned[0] else 1.0, -1.0 if self.turned[1] else 1.0)
+
+    @property
     def R1(self) -> float | None:
-        """The chosen base radius, or None when there is no design."""
-        return self.parts[0].R1 if self.parts else None
+        """The base radius to build (positive when required), or None when there is no design."""
+        return self.signs[0] * self.parts[0].R1 if self.parts else None
 
     @property
     def r1(self) -> float | None:
-        """The chosen platform radius, or None when there is no design."""
-        return self.parts[0].r1 if self.parts else None
+        """The platform radius to build, or None when there is no design."""
+        return self.signs[1] * self.parts[0].r1 if self.parts else None
 
     @property
     def tolerance(self) -> float | None:
@@ -232,7 +422,7 @@ class DesignChoice:
 
     @property
     def verdict(self) -> Verdict | None:
-        """The check of the chosen design, or None when there is no design."""
+        """The check of the chosen design (regions' plane), or None when there is no design."""
         return self.parts[0].verdict if self.parts else None
 
     @property
@@ -257,6 +447,8 @@ class DesignChoice:
                 out += [f"{which}: {line}" for line in part.verdict.reasons()]
         if self.circle is not None and not self.circle.valid:
             out += [f"tolerance circle: {line}" for line in self.circle.reasons]
+        if self.built_verdict is not None and not self.built_verdict.valid:
+            out += [f"turned design: {line}" for line in self.built_verdict.reasons()]
         return out
 
     def to_dict(self) -> dict[str, Any]:
@@ -265,12 +457,22 @@ class DesignChoice:
         best = self.best
         return {
             "problem": self.problem.name or self.problem.source,
+            "units": self.problem.units,
             "found": self.found,
             "verified": self.verified,
-            "design": None if best is None else {"R1": best.R1, "r1": best.r1},
+            "buildable": self.buildable,
+            "design": None if best is None else {"R1": self.R1, "r1": self.r1},
+            "turned": {"base": self.turned[0], "platform": self.turned[1]},
             "tolerance": None if best is None else best.tolerance,
             "tolerance_each": None if best is None else best.tolerance_each,
             "accuracy": None if best is None else best.accuracy,
+            "condition": _json_float(self.condition),
+            "condition_length": _json_float(self.length),
+            "singularity_margin": _json_float(self.singularity_margin),
+            "binding": self.binding,
+            "warnings": list(self.notes),
+            "requirements": self.requirements.to_dict(regions.window),
+            "requirement": self.requirement,
             "empty_reason": self.empty_reason,
             "parts": [part.to_dict() for part in self.parts],
             "region": {
@@ -349,9 +551,13 @@ def design_parts(
 
 
 def best_design(
-    problem: Problem, *, tolerance: float | None = None, regions: Regions | None = None
+    problem: Problem,
+    *,
+    tolerance: float | None = None,
+    regions: Regions | None = None,
+    requirements: Requirements | None = None,
 ) -> DesignChoice:
-    """The design deepest inside the inner allowable region, verified.
+    """The design deepest inside the inner allowable region within the requirements, verified.
 
     Parameters
     ----------
@@ -362,11 +568,15 @@ def best_design(
         :data:`hexdesign.regions.DEFAULT_TOLERANCE`); ignored when ``regions`` is given.
     regions
         Precomputed ``allowable_region(problem, bound="inner")``.
+    requirements
+        What a design must have to be chosen (default :class:`Requirements`:
+        buildable); ``Requirements.none()`` for the whole inner region.
 
     Returns
     -------
     DesignChoice
-        Truthy when a design exists and passed :func:`hexdesign.check_design`.
+        Truthy when a design meets the requirements and passed
+        :func:`hexdesign.check_design`; falsy with the reason otherwise.
 
     Raises
     ------
@@ -382,10 +592,187 @@ def best_design(
             f"regions: expected the inner bound (allowable_region(problem, bound='inner')), "
             f"got bound={regions.bound!r}"
         )
-    parts = design_parts(regions.common)
-    if not parts:
+    req = requirements if requirements is not None else Requirements()
+    floor = req.floor(regions.window)
+    base = DesignChoice(problem, regions, (), None, "", req, floor=floor)
+    if not design_parts(regions.common):
         reason = regions.empty_reason or "the inner common region has no interior"
-        return DesignChoice(problem, regions, (), None, reason)
+        return replace(base, empty_reason=reason)
+    six = len(problem.legs) == 6
+    free = _free_region(problem, regions) if six else None
+    signs, parts, requirement, why = _choose(problem, regions, req, free, floor)
+    if not parts:
+        return replace(base, requirement=requirement, empty_reason=why)
+    turned = (signs[0] < 0, signs[1] < 0)
+    choice = _verify(replace(base, parts=parts, turned=turned, built=_turn(problem, turned)))
+    choice = _measure(choice, free)
+    if not choice.verified:
+        warnings.warn(
+            "hexdesign bug: a design inside the inner region fails check_design: "
+            + "; ".join(choice.reasons()[:3]),
+            RuntimeWarning,
+            stacklevel=2,
+        )
+    return choice
+
+
+def _free_region(problem: Problem, regions: Regions) -> shapely.Geometry:
+    """The inner singularity-free region over the regions' window."""
+    from hexdesign.design.singularity import singularity_free_region
+
+    return singularity_free_region(problem, window=regions.window).inner
+
+
+def _quadrants(common: shapely.Geometry, positive: bool) -> list[tuple[tuple[float, float], Any]]:
+    """The parts of ``common`` in each quadrant (all of it when ``positive`` is False)."""
+    from hexdesign.sets.geoms import polygonal
+
+    if not positive:
+        return [((1.0, 1.0), common)]
+    x0, y0, x1, y1 = common.bounds
+    big = 2.0 * max(abs(x0), abs(x1), abs(y0), abs(y1), 1.0)
+    out = []
+    for sx, sy in ((1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)):
+        box = shapely.box(
+            min(0.0, sx * big), min(0.0, sy * big), max(0.0, sx * big), max(0.0, sy * big)
+        )
+        piece = polygonal(shapely.intersection(common, box))
+        if piece.area > 0.0:
+            out.append(((sx, sy), piece))
+    return out
+
+
+def well_conditioned(
+    problem: Problem,
+    region: shapely.Geometry,
+    max_condition: float,
+    *,
+    length: float | None = None,
+    grid: int = CONDITION_GRID,
+    samples: int = CONDITION_SAMPLES,
+) -> tuple[shapely.Geometry, float]:
+    """The part of ``region`` whose worst condition number is at most ``max_condition``.
+
+    Sampled, not certified: the union of the cells of a ``grid x grid`` grid over
+    the region's box whose four corners have a worst condition number (over the
+    trajectories sampled at ``samples`` lambdas a segment, moment columns divided
+    by ``length``, default the neutral length) of at most ``max_condition``.
+
+    Returns
+    -------
+    (geometry, lowest worst condition number over the grid's nodes in the region)
+    """
+    from hexdesign.design.indices import criterion_values
+    from hexdesign.sets.geoms import polygonal
+
+    x0, y0, x1, y1 = region.bounds
+    xs, ys = np.linspace(x0, x1, grid + 1), np.linspace(y0, y1, grid + 1)
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    nodes = np.column_stack([gx.ravel(), gy.ravel()])
+    kappa = criterion_values(
+        problem, nodes, "dexterity", characteristic_length=length, samples=samples
+    ).reshape(grid + 1, grid + 1)
+    good = kappa <= max_condition
+    cells = good[:-1, :-1] & good[1:, :-1] & good[:-1, 1:] & good[1:, 1:]
+    i, j = np.nonzero(cells)
+    boxes = shapely.box(xs[i], ys[j], xs[i + 1], ys[j + 1])
+    inside = shapely.contains_xy(region, nodes[:, 0], nodes[:, 1]).reshape(kappa.shape)
+    lowest = float(np.min(kappa[inside])) if inside.any() else math.inf
+    union = shapely.union_all(boxes) if len(boxes) else shapely.Polygon()
+    return polygonal(shapely.intersection(region, union)), lowest
+
+
+def _choose(
+    problem: Problem,
+    regions: Regions,
+    req: Requirements,
+    free: shapely.Geometry | None,
+    floor: float,
+) -> tuple[tuple[float, float], tuple[DesignPart, ...], str, str]:
+    """The best quadrant's parts within the requirements, or the requirement that empties them.
+
+    Returns ``(signs, parts, requirement, reason)``; parts are empty when a
+    requirement leaves no design (then ``requirement`` and ``reason`` say which).
+    """
+    units = f" {problem.units}" if problem.units else ""
+    pieces = _quadrants(regions.common, req.positive)
+    if not pieces:
+        return (
+            (1.0, 1.0),
+            (),
+            "positive radii",
+            ("no design of the inner region has R1 != 0 and r1 != 0 with an interior"),
+        )
+    if req.singularity_free and free is not None:
+        area = sum(p.area for _, p in pieces)
+        pieces = [(sg, shapely.intersection(p, free)) for sg, p in pieces]
+        pieces = [(sg, p) for sg, p in pieces if p.area > 0.0]
+        if not pieces:
+            return (
+                (1.0, 1.0),
+                (),
+                "singularity-free",
+                (
+                    f"no design of the inner region (area {area:.4g}{units}^2) is certified "
+                    "singularity-free: some required segment meets a singularity for every design"
+                ),
+            )
+    if req.max_condition is not None and len(problem.legs) == 6:
+        kept, lowest = [], math.inf
+        for sg, p in pieces:
+            good, low = well_conditioned(problem, p, req.max_condition, length=req.length)
+            lowest = min(lowest, low)
+            if good.area > 0.0:
+                kept.append((sg, good))
+        if not kept:
+            return (
+                (1.0, 1.0),
+                (),
+                "condition number",
+                (
+                    f"no design has a worst condition number of at most {req.max_condition:g}: "
+                    f"the lowest over the remaining region is {lowest:.3g} (sampled), "
+                    f"{lowest / req.max_condition:.2f} times the bound"
+                ),
+            )
+        pieces = kept
+    best: tuple[tuple[float, float], tuple[DesignPart, ...]] | None = None
+    for sg, p in pieces:
+        parts = design_parts(p)
+        if parts and (best is None or parts[0].tolerance > best[1][0].tolerance):
+            best = (sg, parts)
+    if best is None:
+        return (1.0, 1.0), (), "positive radii", "the remaining region has no interior"
+    if best[1][0].tolerance < floor:
+        t = best[1][0].tolerance
+        return (
+            best[0],
+            (),
+            "tolerance floor",
+            (
+                f"the largest tolerance within the other requirements is {t:.4g}{units}, under the "
+                f"floor of {floor:.4g}{units} (short by {floor - t:.3g}{units})"
+            ),
+        )
+    return best[0], best[1], "", ""
+
+
+def _turn(problem: Problem, turned: tuple[bool, bool]) -> Problem:
+    """``problem`` with the base (alpha) and/or platform (beta) attachments turned by 180 deg."""
+    if not any(turned):
+        return problem
+
+    def turn(leg: Leg) -> Leg:
+        alpha = (leg.alpha + 180.0) % 360.0 if turned[0] else leg.alpha
+        beta = (leg.beta + 180.0) % 360.0 if turned[1] else leg.beta
+        return replace(leg, alpha=alpha, beta=beta)
+
+    return replace(problem, legs=tuple(turn(leg) for leg in problem.legs))
+
+
+def _verify(choice: DesignChoice) -> DesignChoice:
+    """Check every part's design and points of the best tolerance circle (and the turned design)."""
+    parts, problem = choice.parts, choice.problem
     best = parts[0]
     angles = np.linspace(0.0, 2.0 * np.pi, CIRCLE_POINTS, endpoint=False)
     radius = best.tolerance * _SHRINK
@@ -402,15 +789,115 @@ def best_design(
             f"R1 = {v.R1:.9g}, r1 = {v.r1:.9g}: {line}" for v in on_ring for line in v.reasons()
         ),
     )
-    choice = DesignChoice(problem, regions, parts, circle, "")
-    if not choice.verified:
-        warnings.warn(
-            "hexdesign bug: a design inside the inner region fails check_design: "
-            + "; ".join(choice.reasons()[:3]),
-            RuntimeWarning,
-            stacklevel=2,
+    built_verdict = None
+    if any(choice.turned) and choice.built is not None:
+        sx, sy = choice.signs
+        built_verdict = check_designs(choice.built, [(sx * best.R1, sy * best.r1)])[0]
+    return replace(choice, parts=parts, circle=circle, built_verdict=built_verdict)
+
+
+def _measure(choice: DesignChoice, free: shapely.Geometry | None) -> DesignChoice:
+    """The chosen design's conditioning, singularity margin, binding constraint and warnings."""
+    from hexdesign.design.indices import criterion_values, neutral_length
+
+    best = choice.parts[0]
+    req, problem, window = choice.requirements, choice.problem, choice.regions.window
+    point = shapely.Point(best.R1, best.r1)
+    condition = length = margin = math.nan
+    if len(problem.legs) == 6:
+        length = (
+            req.length if req.length is not None else float(neutral_length([point.coords[0]])[0])
         )
-    return choice
+        condition = float(
+            criterion_values(problem, [point.coords[0]], "dexterity", characteristic_length=length)[
+                0
+            ]
+        )
+    if free is not None:
+        outside = shapely.difference(shapely.box(*window.bounds), free)
+        margin = math.inf if outside.is_empty else float(shapely.distance(point, outside))
+    binding = _binding(choice, point, free, margin)
+    units = f" {problem.units}" if problem.units else ""
+    floor = choice.floor or FLOOR_FRACTION * window.size
+    kmax = req.max_condition or MAX_CONDITION
+    notes = []
+    if best.tolerance < floor:
+        notes.append(
+            f"the tolerance {best.tolerance:.3g}{units} is under {floor:.3g}{units}: "
+            "the design must be built to that precision"
+        )
+    if condition > kmax or (margin == margin and margin < floor):
+        notes.append(
+            f"near-singular: worst condition number {condition:.3g}, singularity margin "
+            f"{margin:.3g}{units}"
+        )
+    if binding.startswith("the window's edge"):
+        notes.append(f"on {binding}: the allowable region may go on beyond the window")
+    return replace(
+        choice,
+        condition=condition,
+        length=length,
+        singularity_margin=margin,
+        binding=binding,
+        notes=tuple(notes),
+    )
+
+
+def _binding(
+    choice: DesignChoice, point: shapely.Point, free: shapely.Geometry | None, margin: float
+) -> str:
+    """What the best part's tolerance circle touches first."""
+    best = choice.parts[0]
+    regions, window = choice.regions, choice.regions.window
+    common = regions.common
+    found: list[tuple[float, str]] = []
+    x0, y0, x1, y1 = window.bounds
+    edges = {
+        f"R1 = {x0:.4g}": abs(best.R1 - x0),
+        f"R1 = {x1:.4g}": abs(best.R1 - x1),
+        f"r1 = {y0:.4g}": abs(best.r1 - y0),
+        f"r1 = {y1:.4g}": abs(best.r1 - y1),
+    }
+    for name, dist in edges.items():
+        value = float(name.split("= ")[1])
+        kind = "positive radii" if value == 0.0 else "the window's edge"
+        found.append((dist, f"{kind} ({name})"))
+    # Where the tolerance circle touches the allowable boundary, the check names the
+    # constraint (the deepest point's circle often touches two or three at once).
+    dist = float(shapely.distance(common.boundary, point))
+    angles = np.linspace(0.0, 2.0 * np.pi, 4 * CIRCLE_POINTS, endpoint=False)
+    ring = shapely.points(best.R1 + dist * np.cos(angles), best.r1 + dist * np.sin(angles))
+    gaps = shapely.distance(ring, common.boundary)
+    touching = [ring[k] for k in np.argsort(gaps)[:8] if gaps[k] <= 0.02 * dist + best.accuracy]
+    near = [shapely.ops.nearest_points(common.boundary, q)[0] for q in touching]
+    named: list[str] = []
+    for verdict in check_designs(choice.problem, [(q.x, q.y) for q in near]) if near else []:
+        worst = verdict.worst
+        if worst is not None and _describe_item(worst) not in named:
+            named.append(_describe_item(worst))
+    if named:
+        found.append((dist, "; ".join(named)))
+    if choice.requirements.positive:
+        found.append((abs(best.r1), "positive radii (r1 = 0)"))
+        found.append((abs(best.R1), "positive radii (R1 = 0)"))
+    if choice.requirements.singularity_free and margin == margin:
+        found.append((margin, "the singularity-free region"))
+    if choice.requirements.max_condition is not None:
+        others = min(d for d, _ in found)
+        if best.tolerance < others * (1 - 1e-6):
+            found.append(
+                (best.tolerance, f"worst condition number <= {choice.requirements.max_condition:g}")
+            )
+    found.sort(key=lambda f: f[0])
+    return found[0][1]
+
+
+def _describe_item(item: Any) -> str:
+    """A check item as ``"rho_max of leg 3 on trajectory 'sweep' (segment 1)"``, 1-based."""
+    legs = " and ".join(str(leg) for leg in item.legs)
+    which = "leg" if len(item.legs) == 1 else "legs"
+    name = repr(item.trajectory_name) if item.trajectory_name else str(item.trajectory + 1)
+    return f"{item.kind} {item.constraint} of {which} {legs} on trajectory {name} (segment {item.segment + 1})"
 
 
 def _json_float(x: float) -> float | None:

@@ -17,9 +17,9 @@ The indices (each a worst case over the trajectories)
 ``dexterity``
     The largest 2-norm condition number ``sigma_max / sigma_min`` of
     ``J_L = [u_i, (p_i x u_i) / L]``: the rotational part scaled by a
-    characteristic length ``L`` (default ``r1``, so that the moment columns are
-    ``R b_i x u_i``, dimensionless), which makes ``J_L`` the map from
-    ``(v, L omega)``. 1 is isotropic; ``inf`` at a singularity. Minimised.
+    characteristic length ``L`` (default the neutral length ``(R1 + r1) / 2``,
+    :func:`neutral_length`: a length that does not shrink with ``r1`` alone),
+    which makes ``J_L`` the map from ``(v, L omega)``. 1 is isotropic; ``inf`` at a singularity. Minimised.
 ``accuracy``
     For sensor errors ``|d rho_i| <= e_i``, the first-order bound on the platform
     position error: ``max |J^-1_pos d rho|_2`` over that box, where ``J^-1_pos``
@@ -84,6 +84,7 @@ __all__ = [
     "Poses",
     "criterion_values",
     "evaluate",
+    "neutral_length",
     "performance",
     "poses",
 ]
@@ -206,6 +207,21 @@ def poses(problem: Problem, *, samples: int = DEFAULT_SAMPLES) -> Poses:
 # --------------------------------------------------------------------------- evaluation
 
 
+def neutral_length(designs: ArrayLike) -> FloatArray:
+    """``L = (|R1| + |r1|) / 2`` for each design ``(R1, r1)``, shape (n,).
+
+    The length that divides the Jacobian's moment columns by default: the mean
+    of the two radii, so that a design's conditioning compares translations with
+    rotations at the robot's own size (``L = r1`` would let a vanishing platform
+    score well).
+
+    >>> neutral_length([(30.0, 10.0)])
+    array([20.])
+    """
+    x = np.asarray(designs, float).reshape(-1, 2)
+    return np.asarray((np.abs(x[:, 0]) + np.abs(x[:, 1])) / 2.0)
+
+
 def _options(
     problem: Problem,
     sensor_error: ArrayLike,
@@ -259,7 +275,8 @@ def evaluate(
     actuator_speed
         ``v``: each actuator's top speed (scalar or one per leg).
     characteristic_length
-        ``L`` for ``dexterity``; default each design's ``r1``.
+        ``L`` for ``dexterity``; default each design's neutral length
+        ``(R1 + r1) / 2`` (:func:`neutral_length`).
     samples
         Lambdas per segment.
     pose_set
@@ -327,13 +344,15 @@ def _evaluate_chunk(
         out.append(("velocity", np.where(moving, speed, np.inf)))
     moment = np.cross(arm, u)
     if "dexterity" in keys:
-        # The moment columns divided by L (default r1: exactly R b_i x u_i).
-        if length is None:
-            scaled = np.concatenate([u, np.cross(ps.platform[None], u)], axis=-1)
-            degenerate = (x[:, 1] == 0.0)[:, None]
-        else:
-            scaled = np.concatenate([u, moment / length], axis=-1)
-            degenerate = np.zeros((len(x), 1), bool)
+        # The moment columns divided by L (default the neutral length (R1 + r1) / 2,
+        # which, unlike r1, does not let a vanishing platform score well).
+        lengths = neutral_length(x) if length is None else np.full(len(x), float(length))
+        degenerate = ~(lengths > 0.0)[:, None]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            scaled = np.concatenate(
+                [u, moment / np.where(degenerate, 1.0, lengths[:, None])[..., None, None]],
+                axis=-1,
+            )
         sv = np.linalg.svd(scaled, compute_uv=False)
         with np.errstate(divide="ignore", invalid="ignore"):
             kappa = sv[..., 0] / sv[..., -1]
@@ -541,7 +560,7 @@ def performance(
         accuracy_axis=worst("accuracy_axis"),
         force=worst("force"),
         velocity=worst("velocity", largest=False) if moving else None,
-        characteristic_length=float(characteristic_length or r1),
+        characteristic_length=float(characteristic_length or neutral_length([(R1, r1)])[0]),
         sensor_error=tuple(float(c) for c in e),
         actuator_speed=tuple(float(c) for c in v),
         load=load,

@@ -124,6 +124,7 @@ class Optimum:
     region: shapely.Geometry = field(default_factory=shapely.MultiPolygon)
     singularity_free: bool = False
     margin: float = 0.0
+    max_condition: float | None = None
     samples: int = DEFAULT_SAMPLES
     evaluations: int = 0
     reason: str = ""
@@ -135,6 +136,19 @@ class Optimum:
 
     def __bool__(self) -> bool:
         return self.found
+
+    def __repr__(self) -> str:
+        if not self.found:
+            return f"Optimum({self.criterion}: no design: {self.reason})"
+        return (
+            f"Optimum({self.criterion}={self.value:.4g} at R1={self.R1:.6g}, r1={self.r1:.6g}, "
+            f"tolerance={self.tolerance_radius:.4g})"
+        )
+
+    def _repr_html_(self) -> str:
+        from html import escape
+
+        return f"<p>{escape(repr(self))}</p>"
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready (non-finite numbers as None)."""
@@ -154,6 +168,8 @@ class Optimum:
             "search_region": {
                 "bound": "inner",
                 "singularity_free": self.singularity_free,
+                "positive": True,
+                "max_condition": self.max_condition,
                 "margin": self.margin,
                 "area": float(self.region.area),
                 "parts": len(shapely.get_parts(self.region)) if not self.region.is_empty else 0,
@@ -258,15 +274,16 @@ def optimize_design(
     actuator_speed: ArrayLike = 1.0,
     characteristic_length: float | None = None,
     samples: int = DEFAULT_SAMPLES,
-    singularity_free: bool = False,
+    singularity_free: bool = True,
+    max_condition: float | None = 25.0,
     regions: Regions | None = None,
     resolution: float | None = None,
-    margin: float = 0.0,
+    margin: float | None = None,
     seed: int = 0,
     maxiter: int = 60,
     popsize: int = 15,
 ) -> Optimum:
-    """The design of the search region with the best worst-case ``criterion``.
+    """The buildable design of the search region with the best worst-case ``criterion``.
 
     Parameters
     ----------
@@ -277,10 +294,16 @@ def optimize_design(
     load, sensor_error, actuator_speed, characteristic_length, samples
         As for :func:`hexdesign.indices.evaluate`.
     singularity_free, regions, resolution
-        As for :func:`search_region`.
+        As for :func:`search_region`; by default the search stays in the certified
+        singularity-free region.
+    max_condition
+        Search only designs whose worst condition number (moment columns divided by
+        the neutral length, sampled) is at most this (None: no bound). Default 25.
     margin
-        Search only designs at least this far from the inner region's boundary
+        Search only designs at least this far from the region's boundary
         (``buffer(-margin)``): their tolerance circle is at least ``margin``.
+        Default :data:`hexdesign.design.choice.FLOOR_FRACTION` of the window's
+        larger side (0 turns it off).
     seed
         Of the random generator (results are reproducible).
     maxiter, popsize
@@ -292,116 +315,44 @@ def optimize_design(
     Optimum
         Falsy, with a reason, when the search region is empty.
     """
-    from scipy.optimize import differential_evolution, minimize
-
     if criterion not in CRITERIA:
         raise ValueError(f"criterion: expected one of {tuple(CRITERIA)}, got {criterion!r}")
-    if not (math.isfinite(margin) and margin >= 0):
+    if margin is not None and not (math.isfinite(margin) and margin >= 0):
         raise ValueError(f"margin: expected a length >= 0, got {margin!r}")
     sense = CRITERIA[criterion][0]
-    from hexdesign.sets.planar import polygonal
-
-    inner, regions, _ = search_region(
-        problem, singularity_free=singularity_free, regions=regions, resolution=resolution
+    space = _search_space(
+        problem,
+        singularity_free=singularity_free,
+        max_condition=max_condition,
+        regions=regions,
+        resolution=resolution,
+        margin=margin,
     )
-    geom = polygonal(shapely.buffer(inner, -margin)) if margin > 0 and not inner.is_empty else inner
-    common = dict(singularity_free=singularity_free, margin=margin, samples=samples)
-    if geom.is_empty or geom.area == 0.0:
-        if regions.is_empty:
-            why = f"the inner allowable region is empty: {regions.empty_reason}"
-        elif inner.is_empty or inner.area == 0.0:
-            why = "no design of the inner allowable region is certified singularity-free"
-        else:
-            why = f"no design is {margin:g} or more from the inner region's boundary (--margin)"
-        return Optimum(criterion, sense, region=geom, reason=why, **common)  # type: ignore[arg-type]
-
-    pose_set = poses(problem, samples=samples)
+    common = dict(singularity_free=singularity_free, margin=space.margin, samples=samples)
+    if space.reason:
+        return Optimum(criterion, sense, region=space.geom, reason=space.reason, **common)  # type: ignore[arg-type]
     options = dict(
         load=load,
         sensor_error=sensor_error,
         actuator_speed=actuator_speed,
         characteristic_length=characteristic_length,
-        pose_set=pose_set,
     )
-    sign = 1.0 if sense == "min" else -1.0
-    evaluations = 0
-
-    def raw(x: FloatArray) -> FloatArray:
-        nonlocal evaluations
-        evaluations += len(x)
-        return sign * criterion_values(problem, x, criterion, **options)  # type: ignore[arg-type]
-
-    rng = np.random.default_rng(seed)
-    population = _sample_inside(geom, max(5, 2 * popsize), rng)
-    start = raw(population)
-    finite = start[np.isfinite(start)]
-    top = float(finite.max()) if len(finite) else 0.0
-    spread = float(finite.max() - finite.min()) if len(finite) else 1.0
-    spread += 1e-9 * (1.0 + abs(top))
-    x0, y0, x1, y1 = geom.bounds
-    size = max(x1 - x0, y1 - y0)
-    shapely.prepare(geom)
-
-    def objective(x: FloatArray) -> FloatArray:
-        x = np.atleast_2d(x)
-        inside = shapely.contains_xy(geom, x[:, 0], x[:, 1])
-        out = np.empty(len(x))
-        if inside.any():
-            out[inside] = raw(x[inside])
-        # Outside, or singular inside: worse than every sampled value, and worse
-        # the farther out, so that the search is led back in.
-        dist = shapely.distance(geom, shapely.points(x[~inside]))
-        out[~inside] = top + spread * (1.0 + dist / size)
-        bad = ~np.isfinite(out)
-        out[bad] = top + spread
-        return out
-
-    bounds = [(x0, x1), (y0, y1)]
-    result = differential_evolution(
-        lambda x: objective(np.asarray(x).T),
-        bounds,
-        init=np.clip(population, [x0, y0], [x1, y1]),
-        maxiter=maxiter,
-        tol=1e-10,
-        atol=0,
-        polish=False,
-        vectorized=True,
-        updating="deferred",
-        seed=int(rng.integers(2**31)),
-    )
-    best_x = np.asarray(result.x, float)
-    best_f = float(objective(best_x)[0])
-    step = 0.02 * size
-    simplex = best_x + np.array([[0.0, 0.0], [step, 0.0], [0.0, step]])
-    local = minimize(
-        lambda x: float(objective(np.asarray(x))[0]),
-        best_x,
-        method="Nelder-Mead",
-        options={"initial_simplex": simplex, "xatol": 1e-7 * size, "fatol": 0.0, "maxiter": 400},
-    )
-    if float(local.fun) < best_f:
-        best_x, best_f = np.asarray(local.x, float), float(local.fun)
-    # The best design must be a design of the region: fall back on the best sample.
-    if not shapely.contains_xy(geom, best_x[0], best_x[1]):
-        j = int(np.argmin(np.where(np.isfinite(start), start, np.inf)))
-        best_x, best_f = population[j], float(start[j])
-    deep = deepest_point(inner)
-    deep_value = float(sign * raw(np.array([[deep.R1, deep.r1]]))[0])
-    if sign * deep_value < best_f:  # the deepest point is itself the best found
-        best_x, best_f = np.array([deep.R1, deep.r1]), sign * deep_value
-    value = sign * best_f
-    improvement = sign * (deep_value - value)
+    search = _Search(problem, criterion, space.geom, options, samples)
+    best_x, best_f = search.run(seed, maxiter, popsize)
+    deep = deepest_point(space.inner)
+    deep_value = search.value(np.array([deep.R1, deep.r1]))
+    if search.sign * deep_value < best_f:  # the deepest point is itself the best found
+        best_x, best_f = np.array([deep.R1, deep.r1]), search.sign * deep_value
+    value = search.sign * best_f
+    improvement = search.sign * (deep_value - value)
     relative = improvement / abs(deep_value) if deep_value != 0.0 else math.nan
-    radius = float(shapely.distance(inner.boundary, shapely.Point(best_x)))
+    radius = float(shapely.distance(space.inner.boundary, shapely.Point(best_x)))
     indices = performance(
         problem,
         float(best_x[0]),
         float(best_x[1]),
-        load=load,
-        sensor_error=sensor_error,
-        actuator_speed=actuator_speed,
-        characteristic_length=characteristic_length,
         samples=samples,
+        **options,  # type: ignore[arg-type]
     )
     return Optimum(
         criterion,
@@ -414,7 +365,161 @@ def optimize_design(
         improvement=float(improvement),
         relative_improvement=float(relative),
         indices=indices,
-        region=geom,
-        evaluations=evaluations,
+        region=space.geom,
+        evaluations=search.evaluations,
+        max_condition=max_condition,
         **common,  # type: ignore[arg-type]
     )
+
+
+@dataclass(frozen=True)
+class _Space:
+    """The search region (``geom``, eroded by ``margin``), what it was eroded from, or why empty."""
+
+    geom: shapely.Geometry
+    inner: shapely.Geometry
+    margin: float
+    reason: str = ""
+
+
+def _search_space(
+    problem: Problem,
+    *,
+    singularity_free: bool,
+    max_condition: float | None,
+    regions: Regions | None,
+    resolution: float | None,
+    margin: float | None,
+) -> _Space:
+    """The buildable part of the inner region: positive radii, singularity-free,
+    well conditioned, and ``margin`` from its boundary."""
+    from hexdesign.design.choice import FLOOR_FRACTION, well_conditioned
+    from hexdesign.sets.geoms import polygonal
+
+    inner, regions, _ = search_region(
+        problem, singularity_free=singularity_free, regions=regions, resolution=resolution
+    )
+    pad = FLOOR_FRACTION * regions.window.size if margin is None else float(margin)
+    units = f" {problem.units}" if problem.units else ""
+    if regions.is_empty:
+        why = f"the inner allowable region is empty: {regions.empty_reason}"
+        return _Space(inner, inner, pad, why)
+    big = 2.0 * max(abs(v) for v in (*regions.window.R1, *regions.window.r1))
+    inner = polygonal(shapely.intersection(inner, shapely.box(0.0, 0.0, big, big)))
+    if inner.is_empty or inner.area == 0.0:
+        why = (
+            "no design of the inner allowable region is certified singularity-free"
+            if singularity_free
+            and not polygonal(
+                shapely.intersection(regions.common, shapely.box(0.0, 0.0, big, big))
+            ).is_empty
+            else "no design of the inner allowable region has positive radii R1, r1 > 0"
+        )
+        return _Space(inner, inner, pad, why)
+    if max_condition is not None:
+        inner, lowest = well_conditioned(problem, inner, max_condition)
+        if inner.is_empty or inner.area == 0.0:
+            why = (
+                f"no design has a worst condition number of at most {max_condition:g}: the "
+                f"lowest is {lowest:.3g} (sampled; --max-condition)"
+            )
+            return _Space(inner, inner, pad, why)
+    geom = polygonal(shapely.buffer(inner, -pad)) if pad > 0 else inner
+    if geom.is_empty or geom.area == 0.0:
+        deepest = deepest_point(inner).radius
+        why = (
+            f"no design is {pad:.4g}{units} or more from the search region's boundary "
+            f"(--margin): the deepest is {deepest:.4g}{units} from it"
+        )
+        return _Space(geom, inner, pad, why)
+    return _Space(geom, inner, pad)
+
+
+class _Search:
+    """Differential evolution over the region's box, a penalty outside it, then Nelder-Mead."""
+
+    def __init__(
+        self,
+        problem: Problem,
+        criterion: str,
+        geom: shapely.Geometry,
+        options: dict[str, Any],
+        samples: int,
+    ) -> None:
+        self.problem, self.criterion, self.geom = problem, criterion, geom
+        self.options: dict[str, Any] = dict(options, pose_set=poses(problem, samples=samples))
+        self.sign = 1.0 if CRITERIA[criterion][0] == "min" else -1.0
+        self.evaluations = 0
+        x0, y0, x1, y1 = geom.bounds
+        self.box = (x0, y0, x1, y1)
+        self.size = max(x1 - x0, y1 - y0)
+        self.top, self.spread = 0.0, 1.0
+        shapely.prepare(geom)
+
+    def raw(self, x: FloatArray) -> FloatArray:
+        self.evaluations += len(x)
+        values = criterion_values(self.problem, x, self.criterion, **self.options)
+        return np.asarray(self.sign * values)
+
+    def value(self, x: FloatArray) -> float:
+        """The criterion (not signed) at one design."""
+        return float(self.sign * self.raw(np.atleast_2d(x))[0])
+
+    def objective(self, x: FloatArray) -> FloatArray:
+        x = np.atleast_2d(x)
+        inside = shapely.contains_xy(self.geom, x[:, 0], x[:, 1])
+        out = np.empty(len(x))
+        if inside.any():
+            out[inside] = self.raw(x[inside])
+        # Outside, or singular inside: worse than every sampled value, and worse
+        # the farther out, so that the search is led back in.
+        dist = shapely.distance(self.geom, shapely.points(x[~inside]))
+        out[~inside] = self.top + self.spread * (1.0 + dist / self.size)
+        out[~np.isfinite(out)] = self.top + self.spread
+        return out
+
+    def run(self, seed: int, maxiter: int, popsize: int) -> tuple[FloatArray, float]:
+        """The best design found inside the region and its signed criterion."""
+        from scipy.optimize import differential_evolution, minimize
+
+        rng = np.random.default_rng(seed)
+        population = _sample_inside(self.geom, max(5, 2 * popsize), rng)
+        start = self.raw(population)
+        finite = start[np.isfinite(start)]
+        self.top = float(finite.max()) if len(finite) else 0.0
+        spread = float(finite.max() - finite.min()) if len(finite) else 1.0
+        self.spread = spread + 1e-9 * (1.0 + abs(self.top))
+        x0, y0, x1, y1 = self.box
+        result = differential_evolution(
+            lambda x: self.objective(np.asarray(x).T),
+            [(x0, x1), (y0, y1)],
+            init=np.clip(population, [x0, y0], [x1, y1]),
+            maxiter=maxiter,
+            tol=1e-10,
+            atol=0,
+            polish=False,
+            vectorized=True,
+            updating="deferred",
+            seed=int(rng.integers(2**31)),
+        )
+        best_x = np.asarray(result.x, float)
+        best_f = float(self.objective(best_x)[0])
+        step = 0.02 * self.size
+        local = minimize(
+            lambda x: float(self.objective(np.asarray(x))[0]),
+            best_x,
+            method="Nelder-Mead",
+            options={
+                "initial_simplex": best_x + np.array([[0.0, 0.0], [step, 0.0], [0.0, step]]),
+                "xatol": 1e-7 * self.size,
+                "fatol": 0.0,
+                "maxiter": 400,
+            },
+        )
+        if float(local.fun) < best_f:
+            best_x, best_f = np.asarray(local.x, float), float(local.fun)
+        # The best design must be a design of the region: fall back on the best sample.
+        if not shapely.contains_xy(self.geom, best_x[0], best_x[1]):
+            j = int(np.argmin(np.where(np.isfinite(start), start, np.inf)))
+            best_x, best_f = population[j], float(start[j])
+        return best_x, best_f

@@ -44,7 +44,7 @@ from hexdesign.model.problem import Problem, Window
 if TYPE_CHECKING:  # pragma: no cover
     from hexdesign.regions import Regions
 
-__all__ = ["SingularityFreeRegion", "singularity_free_region"]
+__all__ = ["LAMBDA_PIECES", "SingularityFreeRegion", "singularity_free_region"]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -149,7 +149,7 @@ def _design_polynomials(problem: Problem, window: Window) -> _DesignPolynomials:
     inv = [np.linalg.inv(np.polynomial.polynomial.polyvander(t, 3)) for t in (X, Y, CHEB01)]
     coeffs = np.einsum("ia,jb,kc,sabc->sijk", inv[0], inv[1], inv[2], values)
     # The polynomial's size over the window bounds |Q| there (Bernstein hull).
-    whole = _bernstein_3d(coeffs, np.array([[-1.0, 1.0]]), np.array([[-1.0, 1.0]]))[0]
+    whole = _bernstein_3d(coeffs, np.array([[-1.0, 1.0]]), np.array([[-1.0, 1.0]]))[0, :, 0]
     size = np.max(np.abs(whole).reshape(len(coeffs), -1), axis=-1)
     return _DesignPolynomials(coeffs, cx, hx, cy, hy, 1e-9 * size, table)
 
@@ -168,58 +168,100 @@ def _axis_matrices(lo: FloatArray, hi: FloatArray) -> FloatArray:
     return np.asarray(np.einsum("kj,nji->nki", TO_BERNSTEIN, shift))
 
 
-def _bernstein_3d(coeffs: FloatArray, xs: FloatArray, ys: FloatArray) -> FloatArray:
-    """Bernstein coefficients on cells ``xs[n] x ys[n] x [0, 1]``, shape (n, S, 4, 4, 4)."""
+def _bernstein_3d(
+    coeffs: FloatArray, xs: FloatArray, ys: FloatArray, lams: FloatArray | None = None
+) -> FloatArray:
+    """Bernstein coefficients on cells ``xs[n] x ys[n] x lams[k]``, shape (n, S, K, 4, 4, 4).
+
+    ``lams`` (K, 2) are the lambda pieces; default the whole [0, 1] (K = 1).
+    """
     mx = _axis_matrices(xs[:, 0], xs[:, 1])
     my = _axis_matrices(ys[:, 0], ys[:, 1])
-    return np.asarray(np.einsum("nai,nbj,ck,sijk->nsabc", mx, my, TO_BERNSTEIN, coeffs))
+    ml = TO_BERNSTEIN[None] if lams is None else _axis_matrices(lams[:, 0], lams[:, 1])
+    return np.asarray(np.einsum("nai,nbj,hck,sijk->nshabc", mx, my, ml, coeffs))
+
+
+#: The lambda pieces tried, in turn, on cells the whole segment leaves undecided:
+#: a segment whose ``det J`` dips towards zero without a root needs shorter pieces.
+LAMBDA_PIECES = (1, 4, 16)
+
+
+def _pieces(k: int) -> FloatArray:
+    edges = np.linspace(0.0, 1.0, k + 1)
+    return np.column_stack([edges[:-1], edges[1:]])
 
 
 def _classify(
     poly: _DesignPolynomials, xs: FloatArray, ys: FloatArray
 ) -> tuple[BoolArray, BoolArray]:
     """Which cells are certified free (every segment), which singular (some segment)."""
-    n_seg = len(poly.coeffs)
-    free = np.ones(len(xs), bool)
+    free = np.zeros(len(xs), bool)
     singular = np.zeros(len(xs), bool)
-    guard = poly.guard
-    per_block = max(1, BLOCK // (64 * n_seg))
+    per_block = max(1, BLOCK // (64 * len(poly.coeffs)))
     for b0 in range(0, len(xs), per_block):
         sl = slice(b0, b0 + per_block)
-        bern = _bernstein_3d(poly.coeffs, xs[sl], ys[sl]).reshape(-1, n_seg, 64)
-        pos = np.all(bern > guard[:, None], axis=-1)
-        neg = np.all(bern < -guard[:, None], axis=-1)
-        # As the check does, ask more than no root: |det J~| = |R1^3 Q| / prod rho_i
-        # above IDENTICALLY_SINGULAR on the whole cell. |Q| is at least the smallest
-        # |Bernstein coefficient|; each rho_i, convex, is at most its largest value at
-        # the 8 corners of cell x [0, 1].
-        R1 = poly.cx + poly.hx * xs[sl]  # (m, 2)
-        r1 = poly.cy + poly.hy * ys[sl]
-        straddles = (R1[:, 0] <= 0.0) & (R1[:, 1] >= 0.0)
-        cube = np.where(straddles, 0.0, np.min(np.abs(R1), axis=1)) ** 3  # min R1^3
-        qmin = np.min(np.abs(bern), axis=-1)  # (m, S)
-        lower = cube[:, None] * qmin / _largest_lengths(poly.table, R1, r1)
-        free[sl] = np.all((pos | neg) & (lower > IDENTICALLY_SINGULAR), axis=-1)
-        # Singular throughout: at two lambdas the cell's polynomial has opposite
-        # certified signs, so every design has a root between them. The lambdas:
-        # where the cubic at the cell centre is largest and smallest on [0, 1].
-        xc, yc = xs[sl].mean(axis=1), ys[sl].mean(axis=1)
-        px = xc[:, None] ** np.arange(4)
-        py = yc[:, None] ** np.arange(4)
-        cubic = np.einsum("ni,nj,sijk->nsk", px, py, poly.coeffs)  # (m, S, 4)
-        lams = _extreme_lambdas(cubic)  # (m, S, 2): argmax, argmin
-        lp = lams[..., None] ** np.arange(4)  # (m, S, 2, 4)
-        at = np.einsum("sijk,nsck->nscij", poly.coeffs, lp)  # (m, S, 2, 4, 4)
-        mx = _axis_matrices(xs[sl, 0], xs[sl, 1])
-        my = _axis_matrices(ys[sl, 0], ys[sl, 1])
-        b2 = np.einsum("nai,nbj,nscij->nscab", mx, my, at).reshape(*at.shape[:3], 16)
-        g = guard[None, :]
-        singular[sl] = np.any(
+        singular[sl] = _certified_singular(poly, xs[sl], ys[sl])
+    # Cells across R1 = 0 (always singular) stay undecided whatever the pieces.
+    R1 = poly.cx + poly.hx * xs
+    todo = np.nonzero(~singular & ~((R1[:, 0] <= 0.0) & (R1[:, 1] >= 0.0)))[0]
+    for k in LAMBDA_PIECES:
+        if not len(todo):
+            break
+        per_block = max(1, BLOCK // (64 * k * len(poly.coeffs)))
+        for b0 in range(0, len(todo), per_block):
+            idx = todo[b0 : b0 + per_block]
+            free[idx] = _certified_free(poly, xs[idx], ys[idx], _pieces(k))
+        todo = todo[~free[todo]]
+    return free, singular & ~free
+
+
+def _certified_free(
+    poly: _DesignPolynomials, xs: FloatArray, ys: FloatArray, lams: FloatArray
+) -> BoolArray:
+    """Free on every segment: on each lambda piece the Bernstein coefficients share a sign.
+
+    As the check does, ask more than no root: ``|det J~| = |R1^3 Q| / prod rho_i``
+    above ``IDENTICALLY_SINGULAR`` on the whole cell. ``|Q|`` is at least the
+    smallest ``|Bernstein coefficient|`` of a piece; each ``rho_i``, convex, is at
+    most its largest value at the 8 corners of cell x [0, 1].
+    """
+    n_seg = len(poly.coeffs)
+    guard = poly.guard[None, :, None]
+    bern = _bernstein_3d(poly.coeffs, xs, ys, lams).reshape(len(xs), n_seg, len(lams), 64)
+    pos = np.all(bern > guard[..., None], axis=-1)
+    neg = np.all(bern < -guard[..., None], axis=-1)
+    R1 = poly.cx + poly.hx * xs  # (m, 2)
+    r1 = poly.cy + poly.hy * ys
+    straddles = (R1[:, 0] <= 0.0) & (R1[:, 1] >= 0.0)
+    cube = np.where(straddles, 0.0, np.min(np.abs(R1), axis=1)) ** 3  # min R1^3
+    qmin = np.min(np.abs(bern), axis=(-1, -2))  # (m, S)
+    lower = cube[:, None] * qmin / _largest_lengths(poly.table, R1, r1)
+    return np.asarray(np.all(np.all(pos | neg, axis=-1) & (lower > IDENTICALLY_SINGULAR), axis=-1))
+
+
+def _certified_singular(poly: _DesignPolynomials, xs: FloatArray, ys: FloatArray) -> BoolArray:
+    """Singular throughout: at two lambdas some segment's polynomial has opposite
+    certified signs over the cell, so every design has a root between them. The
+    lambdas: where the cubic at the cell centre is largest and smallest on [0, 1]."""
+    guard = poly.guard
+    xc, yc = xs.mean(axis=1), ys.mean(axis=1)
+    px = xc[:, None] ** np.arange(4)
+    py = yc[:, None] ** np.arange(4)
+    cubic = np.einsum("ni,nj,sijk->nsk", px, py, poly.coeffs)  # (m, S, 4)
+    lams = _extreme_lambdas(cubic)  # (m, S, 2): argmax, argmin
+    lp = lams[..., None] ** np.arange(4)  # (m, S, 2, 4)
+    at = np.einsum("sijk,nsck->nscij", poly.coeffs, lp)  # (m, S, 2, 4, 4)
+    mx = _axis_matrices(xs[:, 0], xs[:, 1])
+    my = _axis_matrices(ys[:, 0], ys[:, 1])
+    b2 = np.einsum("nai,nbj,nscij->nscab", mx, my, at).reshape(*at.shape[:3], 16)
+    g = guard[None, :]
+    return np.asarray(
+        np.any(
             np.all(b2[:, :, 0] > g[..., None], axis=-1)
             & np.all(b2[:, :, 1] < -g[..., None], axis=-1),
             axis=-1,
         )
-    return free, singular & ~free
+    )
 
 
 def _largest_lengths(table: SegmentTable, R1: FloatArray, r1: FloatArray) -> FloatArray:
@@ -278,7 +320,12 @@ def singularity_free_region(
     **singular** when, for some segment, at two lambdas the 2-D Bernstein
     coefficients over the cell have opposite signs (every design of the cell has
     a root between them); otherwise it is split, down to cells of side at most
-    ``resolution``, which stay **unknown**. Both certificates require a margin of 1e-9 of the polynomial's
+    ``resolution``, which stay **unknown**. A cell that the whole segment leaves
+    undecided is tried again with lambda split into 4, then 16 pieces
+    (:data:`LAMBDA_PIECES`), each with its own Bernstein coefficients: on a segment
+    whose ``det J`` dips towards zero without a root, the hull over the whole
+    segment contains zero however small the cell, the hulls over short pieces do
+    not. Both certificates require a margin of 1e-9 of the polynomial's
     size on the window, far above its rounding (about 1e-14).
 
     Parameters
@@ -302,7 +349,7 @@ def singularity_free_region(
         ``inner`` (certified free) and ``outer`` (holds every free design).
     """
     from hexdesign.regions import default_window
-    from hexdesign.sets.planar import polygonal
+    from hexdesign.sets.geoms import polygonal
 
     require_six_legs(problem, "a singularity-free region")
     win = window or (allowable.window if allowable is not None else None)
@@ -322,61 +369,90 @@ def singularity_free_region(
             empty, empty, win, h_min, h_min * math.sqrt(2), cells, allowable is not None
         )
     poly = _design_polynomials(problem, win)
-    h = win.size / initial
+    tree = _quadtree(poly, win, clip, win.size / initial, h_min)
+    geoms, counts = _cell_unions(tree, win)
+    inner = polygonal(shapely.intersection(geoms["free"], clip))
+    outer = polygonal(shapely.intersection(shapely.union(geoms["free"], geoms["unknown"]), clip))
+    return SingularityFreeRegion(
+        inner,
+        outer,
+        win,
+        tree.smallest,
+        tree.smallest * math.sqrt(2),
+        counts,
+        allowable is not None,
+    )
+
+
+@dataclass
+class _Quadtree:
+    """The cells of the quadtree: lower-left corners per state, and their sides."""
+
+    kept: dict[str, list[FloatArray]]
+    sizes: dict[str, list[float]]
+    skipped: int
+    smallest: float
+
+
+def _first_cells(win: Window, h: float) -> FloatArray:
     nx = max(1, math.ceil((win.R1[1] - win.R1[0]) / h - 1e-9))
     ny = max(1, math.ceil((win.r1[1] - win.r1[0]) / h - 1e-9))
     gx, gy = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
-    lo = np.stack([win.R1[0] + gx.ravel() * h, win.r1[0] + gy.ravel() * h], axis=-1)
-    kept: dict[str, list[FloatArray]] = {"free": [], "singular": [], "unknown": []}
-    sizes: dict[str, list[float]] = {"free": [], "singular": [], "unknown": []}
-    skipped = 0
+    return np.stack([win.R1[0] + gx.ravel() * h, win.r1[0] + gy.ravel() * h], axis=-1)
+
+
+def _quadtree(
+    poly: _DesignPolynomials, win: Window, clip: shapely.Geometry, h: float, h_min: float
+) -> _Quadtree:
+    """Classify cells of side ``h``, split the undecided ones, down to ``h_min``."""
+    lo = _first_cells(win, h)
+    tree = _Quadtree({"free": [], "singular": [], "unknown": []}, {}, 0, h)
+    tree.sizes = {name: [] for name in tree.kept}
     shapely.prepare(clip)
-    smallest = h
     while len(lo):
-        smallest = h
+        tree.smallest = h
         boxes = shapely.box(lo[:, 0], lo[:, 1], lo[:, 0] + h, lo[:, 1] + h)
         relevant = shapely.intersects(clip, boxes)
-        skipped += int(np.count_nonzero(~relevant))
+        tree.skipped += int(np.count_nonzero(~relevant))
         lo = lo[relevant]
         xs = (np.stack([lo[:, 0], lo[:, 0] + h], axis=-1) - poly.cx) / poly.hx
         ys = (np.stack([lo[:, 1], lo[:, 1] + h], axis=-1) - poly.cy) / poly.hy
         free, singular = _classify(poly, xs, ys)
         for name, mask in (("free", free), ("singular", singular)):
-            kept[name].append(lo[mask])
-            sizes[name].append(h)
+            tree.kept[name].append(lo[mask])
+            tree.sizes[name].append(h)
         rest = lo[~free & ~singular]
         if h <= h_min * (1 + 1e-9):
-            kept["unknown"].append(rest)
-            sizes["unknown"].append(h)
+            tree.kept["unknown"].append(rest)
+            tree.sizes["unknown"].append(h)
             break
         h /= 2
-        lo = (
-            (
-                rest[None] + h * np.array([[[0.0, 0.0]], [[1.0, 0.0]], [[0.0, 1.0]], [[1.0, 1.0]]])
-            ).reshape(-1, 2)
-            if len(rest)
-            else np.zeros((0, 2))
-        )
-    geoms = {}
-    counts = {}
-    for name in kept:
-        parts = [
-            shapely.box(c[:, 0], c[:, 1], c[:, 0] + s, c[:, 1] + s)
-            for c, s in zip(kept[name], sizes[name], strict=True)
-        ]
+        offsets = h * np.array([[[0.0, 0.0]], [[1.0, 0.0]], [[0.0, 1.0]], [[1.0, 1.0]]])
+        lo = (rest[None] + offsets).reshape(-1, 2) if len(rest) else np.zeros((0, 2))
+    return tree
+
+
+def _cell_unions(
+    tree: _Quadtree, win: Window
+) -> tuple[dict[str, shapely.Geometry], dict[str, int]]:
+    """The union of the cells of each state, and how many there are.
+
+    Corners are put on the grid of the smallest cells first (integer multiples of
+    its side from the window's corner), so that neighbouring cells share their
+    corners exactly: rounded corners left cracks in the union that split regions.
+    """
+    h = tree.smallest
+    x0, y0 = win.R1[0], win.r1[0]
+    geoms, counts = {}, {}
+    for name in tree.kept:
+        parts = []
+        for c, side in zip(tree.kept[name], tree.sizes[name], strict=True):
+            i = np.rint((c[:, 0] - x0) / h)
+            j = np.rint((c[:, 1] - y0) / h)
+            k = round(side / h)
+            parts.append(shapely.box(x0 + i * h, y0 + j * h, x0 + (i + k) * h, y0 + (j + k) * h))
         allboxes = np.concatenate(parts) if parts else np.zeros(0, dtype=object)
         counts[name] = len(allboxes)
         geoms[name] = shapely.union_all(allboxes) if len(allboxes) else shapely.Polygon()
-    counts["skipped"] = skipped
-    inner = polygonal(shapely.intersection(geoms["free"], clip))
-    outer = polygonal(shapely.intersection(shapely.union(geoms["free"], geoms["unknown"]), clip))
-    # The smallest cells are at most ``resolution`` (halvings of the first size).
-    return SingularityFreeRegion(
-        inner,
-        outer,
-        win,
-        float(smallest),
-        float(smallest) * math.sqrt(2),
-        counts,
-        allowable is not None,
-    )
+    counts["skipped"] = tree.skipped
+    return geoms, counts

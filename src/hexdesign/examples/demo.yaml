@@ -1,24 +1,27 @@
 # hexdesign's built-in demo (`hexdesign demo`): the attachment angles of
-# Merlet's 1995 paper (appendix), with leg strokes from 25 to 50 length units,
-# and three required motions: the paper's trajectories 0 and 2 and a vertical
-# lift at a 10 degree tilt. Unlike the paper's first set of limits (30 to 40),
-# these leave the whole robot a non-empty allowable region.
-name: demo (Merlet 1995 angles, strokes 25-50)
+# Merlet's 1995 paper (appendix), in millimetres, on actuators of a catalogue
+# size: strokes from 410 to 650 mm (a ratio of 1.59, which real electric
+# actuators reach), and three required motions at a working height of 430 mm:
+# a 283 mm diagonal sweep, the opposite sweep with the platform tilted 12
+# degrees, and a 120 mm lift, turned and tilted 6 degrees.
+# Start your own problem from it: hexdesign examples demo > robot.yaml
+name: demo (Merlet 1995 angles, strokes 410-650 mm)
+units: mm
 euler: ZXZ
 legs:
-  - {alpha: 35,  beta: 85,  rho_min: 25, rho_max: 50}
-  - {alpha: 145, beta: 95,  rho_min: 25, rho_max: 50}
-  - {alpha: 155, beta: 205, rho_min: 25, rho_max: 50}
-  - {alpha: 265, beta: 215, rho_min: 25, rho_max: 50}
-  - {alpha: 275, beta: 325, rho_min: 25, rho_max: 50}
-  - {alpha: 25,  beta: 335, rho_min: 25, rho_max: 50}
+  - {alpha: 35,  beta: 85,  rho_min: 410, rho_max: 650}
+  - {alpha: 145, beta: 95,  rho_min: 410, rho_max: 650}
+  - {alpha: 155, beta: 205, rho_min: 410, rho_max: 650}
+  - {alpha: 265, beta: 215, rho_min: 410, rho_max: 650}
+  - {alpha: 275, beta: 325, rho_min: 410, rho_max: 650}
+  - {alpha: 25,  beta: 335, rho_min: 410, rho_max: 650}
 trajectories:
-  - name: paper trajectory 0
+  - name: sweep
     orientation: [0, 0, 0]
-    path: [[0, 0, 20], [10, 10, 20]]
-  - name: paper trajectory 2
-    orientation: [0, 20, 0]
-    path: [[5, 0, 20], [-10, 10, 20]]
-  - name: tilted lift
-    orientation: [30, 10, -30]
-    path: [[0, 0, 25], [0, 0, 35]]
+    path: [[-100, -100, 430], [100, 100, 430]]
+  - name: tilted sweep
+    orientation: [0, 12, 0]
+    path: [[100, -100, 430], [-100, 100, 430]]
+  - name: turned lift
+    orientation: [30, 6, -30]
+    path: [[0, 0, 370], [0, 0, 490]]

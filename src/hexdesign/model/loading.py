@@ -359,6 +359,7 @@ class _ProblemSchema(_Schema):
     joints: _JointsSchema | None = None
     interference: Annotated[_InterferenceSchema | None, BeforeValidator(_interference)] = None
     window: _WindowSchema | None = None
+    units: _Text | None = None
 
 
 def _model_at(loc: Loc) -> type[BaseModel] | None:
@@ -527,6 +528,7 @@ def _build(schema: _ProblemSchema, source: str) -> Problem:
         window=window,
         name=schema.name,
         source=source,
+        units=schema.units or None,
     )
 
 
@@ -970,6 +972,8 @@ def problem_to_dict(problem: Problem) -> dict[str, Any]:
     out: dict[str, Any] = {}
     if problem.name:
         out["name"] = problem.name
+    if problem.units:
+        out["units"] = problem.units
     out["euler"] = problem.euler
     joints = problem.joints
     legs = []

@@ -130,3 +130,5 @@ class Problem:
     window: Window | None = None
     name: str = ""
     source: str = "<mapping>"
+    #: The length unit of every length in the file (``"mm"``, ...), or None: unnamed.
+    units: str | None = None
