@@ -253,7 +253,7 @@ def test_cli_design_empty_region_exits_1(capsys):
     assert main(["design", BOTH]) == 1
     out = capsys.readouterr().out
     assert "no design: the allowable region is empty" in out and "because leg" in out
-    assert "design to build" not in out
+    assert not any(line.startswith("design to build") for line in out.splitlines())
     assert main(["design", BOTH, "--json"]) == 1
     data = json.loads(capsys.readouterr().out)
     assert set(data) == JSON_KEYS

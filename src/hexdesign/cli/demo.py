@@ -7,10 +7,13 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from hexdesign.cli.buildable import add_requirement_args, choice_lines, requirements_from
 from hexdesign.cli.common import (
     DEMO_EXAMPLE,
+    EXIT_INVALID,
     EXIT_OK,
     UsageError,
+    progress_bar,
 )
 from hexdesign.cli.region import print_summary, write_region_outputs
 
@@ -30,6 +33,7 @@ def register(subparsers: Any) -> None:
         help="where to write (default ./hexdesign-demo)",
     )
     d.add_argument("--example", default=DEMO_EXAMPLE, help="built-in example name (see 'examples')")
+    add_requirement_args(d)
     d.set_defaults(handler=_cmd_demo)
 
 
@@ -46,20 +50,28 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     from hexdesign.regions import allowable_region
 
     problem = example_problem(args.example)
-    regions = allowable_region(problem)
-    out.mkdir(parents=True, exist_ok=True)
-    geojson, plot = out / "regions.geojson", out / "regions.png"
-    write_region_outputs(regions, str(geojson), str(plot))
-    print_summary(regions, sys.stdout)
-    if regions:
-        from hexdesign.design.choice import best_design
+    with progress_bar(True) as progress:
+        if progress is not None:
+            progress("allowable regions", 0, 2)
+        regions = allowable_region(problem)
+        out.mkdir(parents=True, exist_ok=True)
+        geojson, plot = out / "regions.geojson", out / "regions.png"
+        write_region_outputs(regions, str(geojson), str(plot))
+        choice = None
+        if regions:
+            from hexdesign.design.choice import best_design
 
-        choice = best_design(problem)
+            if progress is not None:
+                progress("the design to build", 1, 2)
+            choice = best_design(problem, requirements=requirements_from(args))
+    print_summary(regions, sys.stdout)
+    status = EXIT_OK
+    if choice is not None:
+        choice_lines(choice, sys.stdout)
         if choice.found:
             state = "verified by check" if choice.verified else "FAILED the check (a bug)"
-            print(
-                f"design to build: R1 = {choice.R1:.4g}, r1 = {choice.r1:.4g}, tolerance "
-                f"{choice.tolerance:.3g} (every design that close is valid); {state}"
-            )
+            print(f"  {state}")
+        else:
+            status = EXIT_INVALID
     print(f"wrote {geojson} and {plot}")
-    return EXIT_OK
+    return status

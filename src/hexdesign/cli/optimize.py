@@ -83,12 +83,27 @@ def register(subparsers: Any) -> None:
         "--length",
         type=float,
         metavar="L",
-        help="characteristic length of the rotations (for dexterity; default r1)",
+        help="characteristic length of the rotations (for dexterity; default (R1 + r1) / 2)",
     )
     o.add_argument(
         "--singularity-free",
         action="store_true",
-        help="search only the certified singularity-free designs",
+        help="search only the certified singularity-free designs (the default; kept for "
+        "old scripts)",
+    )
+    o.add_argument(
+        "--max-condition",
+        type=float,
+        default=25.0,
+        metavar="K",
+        help="search only designs whose worst condition number (moment columns divided by "
+        "(R1 + r1) / 2) is at most K (default 25)",
+    )
+    o.add_argument(
+        "--no-buildable",
+        action="store_true",
+        help="search the whole inner region: near singularities, no conditioning bound, "
+        "margin 0 unless --margin is given",
     )
     o.add_argument(
         "--resolution",
@@ -99,9 +114,10 @@ def register(subparsers: Any) -> None:
     o.add_argument(
         "--margin",
         type=float,
-        default=0.0,
+        default=None,
         metavar="M",
-        help="keep at least this distance to the region's boundary (default 0)",
+        help="keep at least this distance to the region's boundary (default 0.5%% of the "
+        "window's larger side: the tolerance floor)",
     )
     o.add_argument("--samples", type=int, default=33, help="lambdas per segment (default 33)")
     o.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
@@ -129,6 +145,7 @@ def _cmd_optimize(args: argparse.Namespace) -> int:
     _positive("--length", args.length)
     _positive("--resolution", args.resolution)
     _positive("--margin", args.margin, zero=True)
+    _positive("--max-condition", args.max_condition)
     if args.samples < 2:
         raise UsageError(f"--samples: expected an integer >= 2, got {args.samples}")
     if args.maxiter < 1:
@@ -144,10 +161,11 @@ def _cmd_optimize(args: argparse.Namespace) -> int:
 
     from hexdesign.check.singularity import require_six_legs
     from hexdesign.design.indices import Load
-    from hexdesign.design.optimize import optimize_design
 
     problem = load_problem_arg(args.problem)
     require_six_legs(problem, "hexdesign optimize")
+    from hexdesign.cli.common import progress_bar
+
     if args.criterion == "velocity" and not any(
         len(t.path) > 1 and np.ptp(np.asarray(t.path, float), axis=0).any()
         for t in problem.trajectories
@@ -162,7 +180,30 @@ def _cmd_optimize(args: argparse.Namespace) -> int:
         force=_vec3(args.force),
         torque=_vec3(args.torque),
     )
-    best = optimize_design(
+    with progress_bar(not args.json) as progress:
+        if progress is not None:
+            progress(f"searching for the best {args.criterion}", 0, 1)
+        best = _optimize(problem, args, load)
+    payload = best.to_dict()
+    payload["problem"] = problem.name or problem.source
+    payload["units"] = problem.units
+    written = _write_outputs(problem, best, args, load) if best else []
+    if args.json:
+        print(json.dumps(payload, indent=2))
+    else:
+        _print_optimum(payload, best, problem.units)
+        if written:
+            print(f"wrote {' and '.join(written)}")
+    if not best:
+        print(f"hexdesign: no design: {best.reason}", file=sys.stderr)
+        return EXIT_INVALID
+    return EXIT_OK
+
+
+def _optimize(problem: Any, args: argparse.Namespace, load: Any) -> Optimum:
+    from hexdesign.design.optimize import optimize_design
+
+    return optimize_design(
         problem,
         args.criterion,
         load=load,
@@ -170,27 +211,17 @@ def _cmd_optimize(args: argparse.Namespace) -> int:
         actuator_speed=args.actuator_speed,
         characteristic_length=args.length,
         samples=args.samples,
-        singularity_free=args.singularity_free,
+        singularity_free=not args.no_buildable,
+        max_condition=None if args.no_buildable else args.max_condition,
         resolution=args.resolution,
-        margin=args.margin,
+        margin=0.0 if args.no_buildable and args.margin is None else args.margin,
         seed=args.seed,
         maxiter=args.maxiter,
     )
-    payload = best.to_dict()
-    payload["problem"] = problem.name or problem.source
-    if best:
-        _write_outputs(problem, best, args, load)
-    if args.json:
-        print(json.dumps(payload, indent=2))
-    else:
-        _print_optimum(payload, best)
-    if not best:
-        print(f"hexdesign: no design: {best.reason}", file=sys.stderr)
-        return EXIT_INVALID
-    return EXIT_OK
 
 
-def _print_optimum(p: dict[str, Any], best: Optimum) -> None:
+def _print_optimum(p: dict[str, Any], best: Optimum, units: str | None = None) -> None:
+    u = f" {units}" if units else ""
     name = p["criterion"]
     sense = "minimised" if p["sense"] == "min" else "maximised"
     print(f"problem: {p['problem']}")
@@ -199,21 +230,37 @@ def _print_optimum(p: dict[str, Any], best: Optimum) -> None:
         f"trajectories sampled at {p['samples']} lambdas a segment (not certified)"
     )
     region = p["search_region"]
-    what = "inner allowable region"
+    what = "inner allowable region, R1, r1 > 0"
     if region["singularity_free"]:
         what += " ∩ singularity-free region (inner)"
+    if region["max_condition"] is not None:
+        what += f", worst condition number <= {region['max_condition']:g}"
     if region["margin"]:
-        what += f", {region['margin']:g} from its boundary"
+        what += f", {region['margin']:.4g}{u} from its boundary"
     if not best:
         print(f"search region: {what}: EMPTY")
         print(f"  because {best.reason}")
         return
     print(f"search region: {what}, area {region['area']:.6g} in {region['parts']} part(s)")
-    print(f"best design:    R1 = {best.R1:.6g}, r1 = {best.r1:.6g}: {name} = {best.value:.6g}")
     print(
-        f"  tolerance circle: radius {best.tolerance_radius:.4g} "
-        "(distance to the inner region's boundary)"
+        f"best design:    R1 = {best.R1:.6g}{u}, r1 = {best.r1:.6g}{u}: {name} = {best.value:.6g}"
     )
+    print(
+        f"  tolerance: {best.tolerance_radius:.4g}{u} (distance to the boundary of the "
+        "buildable region before the margin)"
+    )
+    ind0 = best.indices
+    if ind0 is not None:
+        print(
+            f"  worst condition number: {ind0.dexterity.value:.3g} (L = "
+            f"{ind0.characteristic_length:.4g}{u})"
+        )
+    if (
+        math.isfinite(best.tolerance_radius)
+        and best.margin
+        and (best.tolerance_radius <= best.margin * (1 + 1e-6))
+    ):
+        print("  binding: the margin (the optimum lies on the eroded region's edge)")
     deep = best.deepest
     if deep is not None:
         print(
@@ -233,9 +280,10 @@ def _print_optimum(p: dict[str, Any], best: Optimum) -> None:
         )
 
 
-def _write_outputs(problem: Any, best: Optimum, args: argparse.Namespace, load: Any) -> None:
+def _write_outputs(problem: Any, best: Optimum, args: argparse.Namespace, load: Any) -> list[str]:
+    """Write the GeoJSON and the plot asked for; return their names."""
     from hexdesign.outputs.files import write_atomic
-    from hexdesign.outputs.geojson import geojson_geometry
+    from hexdesign.outputs.geojson import geojson_geometry, singularity_features
 
     if args.geojson:
         feats: list[dict[str, Any]] = [
@@ -252,6 +300,13 @@ def _write_outputs(problem: Any, best: Optimum, args: argparse.Namespace, load: 
                 },
             }
         ]
+        if best.singularity_free:
+            from hexdesign.design.singularity import singularity_free_region
+            from hexdesign.regions import default_window
+
+            window = problem.window or default_window(problem)
+            free = singularity_free_region(problem, window=window, resolution=args.resolution)
+            feats += singularity_features(free)
         designs = [("best", best.R1, best.r1, best.value, best.tolerance_radius)]
         if best.deepest is not None:
             d = best.deepest
@@ -305,6 +360,7 @@ def _write_outputs(problem: Any, best: Optimum, args: argparse.Namespace, load: 
             | ({"deepest": (best.deepest.R1, best.deepest.r1)} if best.deepest else {}),
         )
         save_figure(fig, args.plot)
+    return [f for f in (args.geojson, args.plot) if f]
 
 
 def _vec3(values: list[float] | None) -> tuple[float, float, float]:

@@ -1,8 +1,9 @@
 """``hexdesign report``: the HTML report, its figures and report.json.
 
-Exit codes: 0 the report was written (also for an empty region: the report says
-why), 2 bad input (nothing written), 3 a verification failure (the report is
-written and says so).
+Exit codes: 0 the report was written with a design to build, 1 the report was
+written but has no design (an empty region, or no design meets the requirements:
+the report says why), 2 bad input (nothing written), 3 a verification failure
+(the report is written and says so).
 """
 
 from __future__ import annotations
@@ -11,8 +12,10 @@ import argparse
 import sys
 from typing import TYPE_CHECKING, Any
 
+from hexdesign.cli.buildable import add_requirement_args, choice_lines, requirements_from
 from hexdesign.cli.common import (
     EXIT_BUG,
+    EXIT_INVALID,
     EXIT_OK,
     TOLERANCE_HELP,
     UsageError,
@@ -42,6 +45,7 @@ def register(subparsers: Any) -> None:
     r.add_argument("--tolerance", type=float, default=None, help=TOLERANCE_HELP)
     r.add_argument("--leg", type=int, default=1, help="leg of the Figure 3 panel, 1-based")
     r.add_argument("--json", action="store_true", help="print report.json to stdout too")
+    add_requirement_args(r)
     r.set_defaults(handler=_cmd_report)
 
 
@@ -58,25 +62,27 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
     with progress_bar(not args.json) as progress, warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        report = make_report(problem, tolerance=tolerance, leg=args.leg - 1, progress=progress)
+        report = make_report(
+            problem,
+            tolerance=tolerance,
+            leg=args.leg - 1,
+            progress=progress,
+            requirements=requirements_from(args),
+        )
     written = write_report(report, out)
     design = report.data["design"]
     if args.json:
         print(report.to_json(), end="")
     else:
+        if report.choice is not None:
+            choice_lines(report.choice, sys.stdout)
         if design["found"]:
-            d = design["design"]
-            print(
-                f"design R1 = {d['R1']:.6g}, r1 = {d['r1']:.6g}, tolerance {design['tolerance']:.4g}: "
-                + ("verified" if design["verified"] else "VERIFICATION FAILED")
-            )
-        else:
-            print(f"no design: the allowable region is empty, because {design['empty_reason']}")
-        print(f"wrote {written[0]} and {len(written) - 1} more files in {out}")
+            print("  " + ("verified by check" if design["verified"] else "VERIFICATION FAILED"))
+        print(f"wrote {', '.join(str(p.name) for p in written)} in {out}")
     if design["found"] and not design["verified"]:
         print(
             "hexdesign: error: BUG: the chosen design fails the independent check (see the report)",
             file=sys.stderr,
         )
         return EXIT_BUG
-    return EXIT_OK
+    return EXIT_OK if design["found"] else EXIT_INVALID

@@ -37,7 +37,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
 
     from hexdesign.check import Verdict
-    from hexdesign.design.choice import DesignChoice
+    from hexdesign.design.choice import DesignChoice, Requirements
 
 __all__ = [
     "Report",
@@ -128,6 +128,7 @@ class Report:
 
     data: dict[str, Any]
     figures: tuple[ReportFigure, ...]
+    choice: DesignChoice | None = field(default=None, repr=False)
 
     def to_json(self) -> str:
         """``report.json``: the numbers, with non-finite values as null."""
@@ -169,6 +170,7 @@ def make_report(
     tolerance: float | None = None,
     leg: int = 0,
     progress: Progress | None = None,
+    requirements: Requirements | None = None,
 ) -> Report:
     """Compute and render the report of ``problem``.
 
@@ -182,6 +184,8 @@ def make_report(
         The 0-based leg of the Figure 3 panel.
     progress
         Called as ``progress(description, step, total)`` before each step.
+    requirements
+        Of the chosen design (default: buildable, :class:`hexdesign.design.choice.Requirements`).
 
     Returns
     -------
@@ -210,18 +214,18 @@ def make_report(
     step()
     outer = allowable_region(problem, tolerance=tol, bound="outer", window=plain.window)
     step()
-    choice = best_design(problem, regions=inner)
+    choice = best_design(problem, regions=inner, requirements=requirements)
     step()
     attribution = boundary_attribution(plain)
     step()
     orientations = _orientations(problem)
     workspace = []
     if choice.found:
-        assert choice.R1 is not None and choice.r1 is not None
+        best = choice.parts[0]  # in the regions' plane (signed radii), as the problem
         for orient, trajs in orientations:
             levels = default_z_levels(problem, orient)
             cuts = workspace_cuts(
-                problem, choice.R1, choice.r1, levels, orientation=orient, tolerance=tol
+                problem, best.R1, best.r1, levels, orientation=orient, tolerance=tol
             )
             workspace.append(
                 {
@@ -256,7 +260,7 @@ def make_report(
         {"name": f.name, "png": f"{f.name}.png", "svg": f"{f.name}.svg", "title": f.title}
         for f in figures
     ]
-    return Report(data, tuple(figures))
+    return Report(data, tuple(figures), choice)
 
 
 def write_report(report: Report, out_dir: str | Path) -> list[Path]:
@@ -362,7 +366,12 @@ def figure_workspace(
         ax.title.set_fontsize("medium")
     for ax, (orient, _) in zip(panels, orientations, strict=True):
         plot_workspace_cuts(
-            problem, choice.R1, choice.r1, orientation=orient, ax=ax, tolerance=tolerance
+            choice.built or problem,
+            choice.R1,
+            choice.r1,
+            orientation=orient,
+            ax=ax,
+            tolerance=tolerance,
         )
     return fig
 
@@ -425,7 +434,7 @@ def _report_figures(
         assert choice.R1 is not None and choice.r1 is not None
         fig = plt.figure(figsize=(6.5, 6.0))
         ax3 = fig.add_subplot(projection="3d")
-        plot_robot(problem, choice.R1, choice.r1, trajectory=0, lam=0.5, ax=ax3)
+        plot_robot(choice.built or problem, choice.R1, choice.r1, trajectory=0, lam=0.5, ax=ax3)
         add(
             "robot",
             "The robot",
