@@ -171,7 +171,7 @@ def test_tolerance_is_passed_to_the_regions():
 def _bogus(problem):
     """An 'inner' region holding invalid designs: what a bug in the regions would give."""
     inner = hexdesign.allowable_region(problem, bound="inner")
-    return dataclasses.replace(inner, common=shapely.box(10.0, 300.0, 50.0, 340.0))
+    return dataclasses.replace(inner, common=shapely.box(440.0, 440.0, 500.0, 500.0))
 
 
 def test_a_failed_verification_is_loud():

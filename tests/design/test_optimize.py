@@ -14,7 +14,7 @@ from test_singularity import singular_problem
 import hexdesign
 from hexdesign.cli import main
 from hexdesign.design.indices import CRITERIA, Load, criterion_values
-from hexdesign.design.optimize import deepest_point, optimize_design, search_region
+from hexdesign.design.optimize import optimize_design, search_region
 from hexdesign.outputs.plotting import plot_criterion_map
 
 EXAMPLES = Path(__file__).parents[2] / "src" / "hexdesign" / "examples"
@@ -45,21 +45,21 @@ def test_no_random_inner_design_beats_the_optimum(demo, criterion):
     best = optimize_design(
         problem, criterion, load=LOAD, samples=SAMPLES, regions=regions, maxiter=40
     )
-    assert best and best.region.equals(regions.common)
-    assert shapely.contains_xy(regions.common, best.R1, best.r1)
-    pts = random_inside(regions.common, 300, seed=3)
+    # The search region is the buildable part of the inner region (R1, r1 > 0,
+    # singularity-free, worst condition number <= 25), eroded by the tolerance floor.
+    assert best and best.region.within(regions.common.buffer(1e-9))
+    assert best.margin == pytest.approx(0.005 * regions.window.size)
+    assert shapely.contains_xy(best.region, best.R1, best.r1)
+    pts = random_inside(best.region, 300, seed=3)
     values = criterion_values(problem, pts, criterion, load=LOAD, samples=SAMPLES)
     if best.sense == "min":
         assert best.value <= values.min() * (1 + TOLERANCE)
     else:
         assert best.value >= values.max() * (1 - TOLERANCE)
     # It is at least as good as the deepest design, the centre of the inscribed circle.
-    deep = deepest_point(regions.common)
-    assert (best.deepest.R1, best.deepest.r1) == pytest.approx((deep.R1, deep.r1))
+    assert shapely.contains_xy(regions.common, best.deepest.R1, best.deepest.r1)
     assert best.improvement >= 0.0
-    assert best.tolerance_radius == pytest.approx(
-        regions.common.boundary.distance(shapely.Point(best.R1, best.r1))
-    )
+    assert best.tolerance_radius >= best.margin * (1 - 1e-6)
     assert best.indices.value(criterion) == pytest.approx(best.value, rel=1e-12)
 
 
@@ -69,7 +69,7 @@ def test_margin_keeps_a_tolerance_circle(demo):
         problem, "dexterity", samples=SAMPLES, regions=regions, margin=1.0, maxiter=20
     )
     assert best.tolerance_radius >= 1.0 - 1e-6
-    too_much = optimize_design(problem, "dexterity", samples=SAMPLES, regions=regions, margin=50)
+    too_much = optimize_design(problem, "dexterity", samples=SAMPLES, regions=regions, margin=100)
     assert not too_much and "margin" in too_much.reason
 
 
@@ -83,6 +83,7 @@ def test_singularity_free_search_stays_in_the_free_region():
         samples=SAMPLES,
         regions=regions,
         singularity_free=True,
+        max_condition=None,  # its designs are all ill-conditioned (189 at best)
         resolution=0.5,
         maxiter=20,
     )
@@ -116,14 +117,14 @@ def test_cli_optimize_json(tmp_path, capsys):
     assert png.stat().st_size > 0
     data = json.loads(gj.read_text())
     kinds = [f["properties"].get("region") or f["properties"]["design"] for f in data["features"]]
-    assert kinds == ["search", "best", "deepest"]
+    assert kinds == ["search", "singularity_free", "singularity_free", "best", "deepest"]
 
 
 def test_cli_optimize_text(capsys):
     argv = ["optimize", DEMO, "--criterion", "velocity", "--samples", "5", "--maxiter", "10"]
     assert main(argv) == 0
     out = capsys.readouterr().out
-    assert "best design:" in out and "deepest design:" in out and "tolerance circle" in out
+    assert "best design:" in out and "deepest design:" in out and "tolerance: " in out
     assert "not certified" in out
 
 

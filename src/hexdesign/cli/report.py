@@ -1,8 +1,8 @@
 """``hexdesign report``: the HTML report, its figures and report.json.
 
-Exit codes: 0 the report was written with a design to build, 1 the report was
-written but has no design (an empty region, or no design meets the requirements:
-the report says why), 2 bad input (nothing written), 3 a verification failure
+Exit codes: 0 the report was written (also for an empty region: the report says
+why), 1 the report was written but no design meets the requirements (it says
+which requirement, by how much), 2 bad input (nothing written), 3 a verification failure
 (the report is written and says so).
 """
 
@@ -85,4 +85,4 @@ def _cmd_report(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return EXIT_BUG
-    return EXIT_OK if design["found"] else EXIT_INVALID
+    return EXIT_INVALID if design["requirement"] else EXIT_OK
