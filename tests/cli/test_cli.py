@@ -208,3 +208,28 @@ def test_region_bounds_adds_inner_and_outer_features(tmp_path, capsys):
     inner = shapely.geometry.shape(by_bound["inner"][0]["geometry"])
     outer = shapely.geometry.shape(by_bound["outer"][0]["geometry"])
     assert inner.difference(outer).area <= 1e-9
+
+
+def test_check_reads_like_an_engineers_note(capsys):
+    """Per-kind worst margins with units, names and 1-based numbers, failing positions."""
+    assert main(["check", DEMO, "--R1", "200", "--r1", "250"]) == 1
+    out = capsys.readouterr().out
+    assert "R1 = 200 mm, r1 = 250 mm: INVALID" in out
+    assert (
+        "length: worst margin -12.45 mm: rho_min of leg 5 on trajectory 'turned lift' (segment 1)"
+        in out
+    )
+    # the failing interval of the lift starts at its first point (0, 0, 370)
+    assert "from (x, y, z) = (0, 0, 370) to (0, 0, 384.2)" in out and "lambda in [0, " in out
+    assert "segment 0" not in out
+    assert main(["check", DEMO, "--R1", "300", "--r1", "100", "-v", "--singularity"]) == 0
+    out = capsys.readouterr().out
+    assert "per leg and segment" in out and "singularity: worst margin" in out
+    assert len([line for line in out.splitlines() if line.strip().startswith("length ")]) == 36
+    assert main(["check", DEMO, "--R1", "200", "--r1", "250", "--json"]) == 1
+    data = json.loads(capsys.readouterr().out)
+    assert data["units"] == "mm"
+    assert {item["segment"] for item in data["items"]} == {1}
+    assert {item["trajectory"] for item in data["items"]} == {1, 2, 3}
+    failing = [item for item in data["items"] if item["failing"]]
+    assert failing and failing[0]["failing_positions"][0][0] == [0.0, 0.0, 370.0]

@@ -82,20 +82,126 @@ def _cmd_check(args: argparse.Namespace) -> int:
     problem = load_problem_arg(args.problem)
     verdicts = check_designs(problem, designs, kinds=check_kinds(args.singularity, problem))
     if args.json:
-        payload: Any = [v.to_dict() for v in verdicts]
+        payload: Any = [_verdict_json(problem, v) for v in verdicts]
         if args.designs is None:
             payload = payload[0]
         print(json.dumps(payload, indent=2))
     else:
         for v in verdicts:
-            _print_verdict(v, args.verbose or len(verdicts) == 1)
+            _print_verdict(problem, v, len(verdicts) == 1 or args.verbose, args.verbose)
     return EXIT_OK if all(verdicts) else EXIT_INVALID
 
 
-def _print_verdict(v: Any, detailed: bool) -> None:
+#: The unit of each kind's margins, for people (length kinds take the problem's unit).
+_KIND_UNITS = {"joints": "deg", "singularity": "(normalised det J)"}
+
+
+def _unit(problem: Any, kind: str) -> str:
+    if kind in _KIND_UNITS:
+        return _KIND_UNITS[kind]
+    return problem.units or "length units"
+
+
+def _position(problem: Any, item: Any, lam: float) -> tuple[float, float, float]:
+    """The platform centre at ``lam`` on the item's segment, base frame."""
+    path = problem.trajectories[item.trajectory].path
+    m1 = path[item.segment]
+    m2 = path[item.segment + 1] if item.segment + 1 < len(path) else m1
+    return tuple(a + lam * (b - a) for a, b in zip(m1, m2, strict=True))
+
+
+def _xyz(p: tuple[float, float, float]) -> str:
+    return "(" + ", ".join(f"{c:.4g}" for c in p) + ")"
+
+
+def _legs(item: Any) -> str:
+    if len(item.legs) > 2 and list(item.legs) == list(range(1, len(item.legs) + 1)):
+        return f"1-{len(item.legs)}"
+    return " and ".join(str(leg) for leg in item.legs)
+
+
+def _where(item: Any) -> str:
+    """``"leg 3 on trajectory 'sweep' (segment 1)"``: names and 1-based numbers."""
+    legs = _legs(item)
+    which = "leg" if len(item.legs) == 1 else "legs"
+    name = repr(item.trajectory_name) if item.trajectory_name else str(item.trajectory + 1)
+    return f"{which} {legs} on trajectory {name} (segment {item.segment + 1})"
+
+
+def _print_verdict(problem: Any, v: Any, detailed: bool, table: bool) -> None:
+    u = f" {problem.units}" if problem.units else ""
     state = "VALID" if v else "INVALID"
-    print(f"R1 = {v.R1:.6g}, r1 = {v.r1:.6g}: {state} (worst margin {v.margin:.4g})")
+    kinds = ", ".join(v.kinds) or "none"
+    print(f"R1 = {v.R1:.6g}{u}, r1 = {v.r1:.6g}{u}: {state} (kinds checked: {kinds})")
     if not detailed:
         return
-    for line in v.reasons():
-        print(f"  {line}")
+    for kind in v.kinds:
+        items = [item for item in v.items if item.kind == kind]
+        if not items:
+            continue
+        worst = min(items, key=lambda item: item.margin)
+        unit = _unit(problem, kind)
+        print(
+            f"  {kind}: worst margin {worst.margin:.4g} {unit}: {worst.constraint} of "
+            f"{_where(worst)}, {worst.quantity} {worst.value:.6g} against {worst.limit:.6g} "
+            f"{unit}, at (x, y, z) = {_xyz(worst.where.point)}"
+        )
+    for item in v.failures:
+        unit = _unit(problem, item.kind)
+        relation = ">" if item.bound == "upper" else "<"
+        spans = "; ".join(
+            f"for lambda in [{lo:.4g}, {hi:.4g}], from (x, y, z) = "
+            f"{_xyz(_position(problem, item, lo))} to {_xyz(_position(problem, item, hi))}"
+            for lo, hi in item.failing
+        )
+        print(
+            f"  FAILS: {item.constraint} of {_where(item)}: {item.quantity} {item.value:.6g} "
+            f"{relation} {item.limit:.6g} {unit}" + (f", {spans}" if spans else "")
+        )
+    if table:
+        _print_table(problem, v)
+
+
+def _print_table(problem: Any, v: Any) -> None:
+    """Every item: one row per kind, constraint, leg(s) and segment."""
+    header = ("kind", "constraint", "legs", "trajectory", "segment", "worst", "limit", "margin", "")
+    rows = []
+    for item in v.items:
+        name = item.trajectory_name or str(item.trajectory + 1)
+        rows.append(
+            (
+                item.kind,
+                item.constraint,
+                _legs(item),
+                name,
+                str(item.segment + 1),
+                f"{item.value:.6g}",
+                f"{item.limit:.6g}",
+                f"{item.margin:.4g}",
+                "ok" if item.ok else "FAILS",
+            )
+        )
+    widths = [max(len(h), *(len(r[k]) for r in rows)) for k, h in enumerate(header)]
+    units = {kind: _unit(problem, kind) for kind in v.kinds}
+    print(
+        "  per leg and segment (values and margins in "
+        + ", ".join(f"{kind}: {unit}" for kind, unit in units.items())
+        + "):"
+    )
+    for row in (header, *rows):
+        print("    " + "  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)).rstrip())
+
+
+def _verdict_json(problem: Any, v: Any) -> dict[str, Any]:
+    """The verdict's mapping, numbers for people 1-based: trajectories and segments count
+    from 1, and each failing lambda interval gets the positions where it starts and ends."""
+    data: dict[str, Any] = v.to_dict()
+    data["units"] = problem.units
+    for item, entry in zip(v.items, data["items"], strict=True):
+        entry["trajectory"] = item.trajectory + 1
+        entry["segment"] = item.segment + 1
+        entry["failing_positions"] = [
+            [list(_position(problem, item, lo)), list(_position(problem, item, hi))]
+            for lo, hi in item.failing
+        ]
+    return data
