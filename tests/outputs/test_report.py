@@ -100,8 +100,26 @@ def test_the_report_is_valid_self_contained_html_with_every_figure(demo_report, 
         svg = (tmp_path / "out" / "deeper" / f"{fig.name}.svg").read_text(encoding="utf-8")
         assert png.startswith(b"\x89PNG\r\n\x1a\n") and png == fig.png
         assert "<svg" in svg
-    assert "Tolerance:" in text and "verified" in text
+    assert "Design to build:" in text and "verified" in text
     assert "hexdesign report: demo" in text
+    # the design said for what it is, with units; the problem as tables, not JSON
+    for fact in ("tolerance", "worst condition number", "singularity margin", "binding"):
+        assert f'<td class="text">{fact}</td>' in text
+    assert "72.11 mm" in text and "rho_max (mm)" in text and "stroke ratio" in text
+    assert "<pre>" not in text
+    # autoescaped: a problem name with markup is shown, not interpreted
+    assert "<script" not in text
+
+
+def test_the_report_escapes_what_the_problem_says(tmp_path):
+    import dataclasses
+
+    problem = dataclasses.replace(
+        hexdesign.example_problem("demo"), name="<b>bold</b> & <script>x</script>"
+    )
+    report = make_report(problem)
+    text = report.to_html()
+    assert "&lt;script&gt;x&lt;/script&gt;" in text and "<script>" not in text
 
 
 def test_report_json_holds_the_numbers(demo_report, tmp_path):

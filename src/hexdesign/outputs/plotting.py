@@ -50,12 +50,15 @@ def _axes(ax: Axes | None) -> Axes:
     return ax
 
 
-def _design_axes(ax: Axes, window: tuple[float, float, float, float], title: str = "") -> None:
+def _design_axes(
+    ax: Axes, window: tuple[float, float, float, float], title: str = "", units: str | None = None
+) -> None:
     ax.set_xlim(window[0], window[2])
     ax.set_ylim(window[1], window[3])
     ax.set_aspect("equal")
-    ax.set_xlabel("$R_1$ (base radius)")
-    ax.set_ylabel("$r_1$ (platform radius)")
+    unit = f", {units}" if units else ""
+    ax.set_xlabel(f"$R_1$ (base radius{unit})")
+    ax.set_ylabel(f"$r_1$ (platform radius{unit})")
     if title:
         ax.set_title(title)
 
@@ -111,9 +114,15 @@ def _leg_outlines(geoms: Sequence[Any], ax: Axes) -> list[Any]:
 
 
 def plot_regions(
-    regions: Regions, ax: Axes | None = None, *, legs: bool = True, title: str | None = None
+    regions: Regions,
+    ax: Axes | None = None,
+    *,
+    legs: bool = True,
+    title: str | None = None,
+    design: tuple[float, float] | None = None,
 ) -> list[Any]:
-    """The per-leg regions (outlines, one colour a leg) and the common region (filled)."""
+    """The per-leg regions (outlines, one colour a leg) and the common region (filled);
+    ``design`` ``(R1, r1)``, in the regions' plane, is marked with a star."""
     ax = _axes(ax)
     artists: list[Any] = []
     if legs:
@@ -129,10 +138,15 @@ def plot_regions(
     )
     _one_legend_entry(common)
     artists += common
+    if design is not None:
+        artists += ax.plot(
+            [design[0]], [design[1]], "*", color="tab:red", markersize=14,
+            markeredgecolor="black", label=f"chosen design ({design[0]:.4g}, {design[1]:.4g})",
+        )  # fmt: skip
     name = regions.problem.name or os.path.basename(regions.problem.source)
     if title is None:
         title = f"{name}: allowable region" + (" (empty)" if regions.is_empty else "")
-    _design_axes(ax, regions.window.bounds, title)
+    _design_axes(ax, regions.window.bounds, title, regions.problem.units)
     if artists:
         ax.legend(loc="upper right", fontsize="small")
     return artists
@@ -195,8 +209,8 @@ def plot_leg_construction(
         "allowable region",
     )
     for ax, title in zip(axes, titles, strict=True):
-        _design_axes(ax, window, title)
-    label = traj.name or f"trajectories[{trajectory}]"
+        _design_axes(ax, window, title, problem.units)
+    label = traj.name or f"trajectory {trajectory + 1}"
     fig.suptitle(f"Leg {leg + 1}, {label}, segment {segment + 1}: leg-length constraints")
     fig.tight_layout()
     return fig
@@ -344,7 +358,7 @@ def plot_joint_region(
     name = regions.problem.name or os.path.basename(regions.problem.source)
     if title is None:
         title = f"{name}: joint limits" + ("" if kind is not None else " (none)")
-    _design_axes(ax, regions.window.bounds, title)
+    _design_axes(ax, regions.window.bounds, title, regions.problem.units)
     if artists:
         ax.legend(loc="upper right", fontsize="small")
     return artists
@@ -415,7 +429,7 @@ def plot_design(
     name = regions.problem.name or os.path.basename(regions.problem.source)
     if title is None:
         title = f"{name}: chosen design" if choice.parts else f"{name}: no design (empty region)"
-    _design_axes(ax, regions.window.bounds, title)
+    _design_axes(ax, regions.window.bounds, title, regions.problem.units)
     if choice.parts:
         # Zoom on the region: the chosen design is what matters here.
         x0, y0, x1, y1 = regions.common.bounds
@@ -534,8 +548,9 @@ def plot_workspace_cuts(
         ax.set_xlim(x0 - pad, x1 + pad)
         ax.set_ylim(y0 - pad, y1 + pad)
     ax.set_aspect("equal")
-    ax.set_xlabel("x (platform centre)")
-    ax.set_ylabel("y (platform centre)")
+    unit = f", {problem.units}" if problem.units else ""
+    ax.set_xlabel(f"x (platform centre{unit})")
+    ax.set_ylabel(f"y (platform centre{unit})")
     psi, theta, phi = orient
     note = f"; {', '.join(sorted(not_clipped))} not clipped" if not_clipped else ""
     ax.set_title(
@@ -639,9 +654,10 @@ def plot_robot(
     from matplotlib.ticker import MaxNLocator
 
     ax.zaxis.set_major_locator(MaxNLocator(4))
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
-    ax.set_zlabel("z")
+    unit = f" ({problem.units})" if problem.units else ""
+    ax.set_xlabel(f"x{unit}")
+    ax.set_ylabel(f"y{unit}")
+    ax.set_zlabel(f"z{unit}")
     psi, theta, phi = traj.orientation
     ax.set_title(
         f"robot at C = ({centre[0]:.3g}, {centre[1]:.3g}, {centre[2]:.3g}), "
@@ -743,7 +759,9 @@ def plot_boundary_attribution(
             ax.scatter(pts[mask, 0], pts[mask, 1], s=10, color=color, label=label, zorder=3)
         )
     name = regions.problem.name or os.path.basename(regions.problem.source)
-    _design_axes(ax, regions.window.bounds, f"{name}: which leg bounds the region")
+    _design_axes(
+        ax, regions.window.bounds, f"{name}: which leg bounds the region", regions.problem.units
+    )
     if not regions.common.is_empty:
         x0, y0, x1, y1 = regions.common.bounds
         pad = 0.08 * max(x1 - x0, y1 - y0)

@@ -17,11 +17,10 @@ CSS, no network), each figure as PNG and SVG, and the numbers as ``report.json``
 from __future__ import annotations
 
 import base64
-import html
 import io
 import json
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -403,11 +402,13 @@ def _report_figures(
 
     step()
     fig, ax = plt.subplots(figsize=(6.5, 6.5))
-    plot_regions(plain, ax)
+    chosen = (choice.parts[0].R1, choice.parts[0].r1) if choice.parts else None
+    plot_regions(plain, ax, design=chosen)
     add(
         "regions",
         "Allowable regions",
-        "One outline per leg (each leg with its own radii), the whole robot filled.",
+        "One outline per leg (each leg with its own radii), the whole robot filled"
+        + (", the chosen design starred." if chosen else "."),
         fig,
     )
     step()
@@ -491,97 +492,48 @@ def _fmt(x: Any, digits: int = 6) -> str:
     return str(x)
 
 
-def _table(header: Sequence[str], rows: Sequence[Sequence[Any]], text: Sequence[int] = ()) -> str:
-    head = "".join(
-        f'<th class="text">{html.escape(h)}</th>' if i in text else f"<th>{html.escape(h)}</th>"
-        for i, h in enumerate(header)
-    )
-    body = []
-    for row in rows:
-        cells = []
-        for i, value in enumerate(row):
-            cls = "text" if i in text else ""
-            if isinstance(value, bool):
-                cls += " ok" if value else " bad"
-            cells.append(f'<td class="{cls.strip()}">{html.escape(_fmt(value))}</td>')
-        body.append("<tr>" + "".join(cells) + "</tr>")
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
+def _cell_class(value: Any, text: bool) -> str:
+    cls = "text" if text else ""
+    if isinstance(value, bool):
+        cls += " ok" if value else " bad"
+    return cls.strip()
 
 
 def _html(report: Report) -> str:
+    """The page, from the Jinja2 template ``templates/report.html.j2`` (autoescaped)."""
+    import jinja2
+
+    env = jinja2.Environment(
+        loader=jinja2.PackageLoader("hexdesign.outputs", "templates"),
+        autoescape=True,
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=False,
+    )
+    template = env.get_template("report.html.j2")
+    return template.render(**_html_context(report))
+
+
+def _html_context(report: Report) -> dict[str, Any]:
+    """Everything the template shows, as plain values and table rows."""
     d = report.data
-    figs = {f.name: f for f in report.figures}
-    name = d["problem"].get("name") or d["source"]
-    design = d["design"]
-    regions = d["regions"]
-    parts: list[str] = []
-    esc = html.escape
-
-    def figure(key: str) -> None:
-        f = figs.get(key)
-        if f is None:
-            return
-        data = base64.b64encode(f.png).decode("ascii")
-        parts.append(
-            f'<figure><img alt="{esc(f.title)}" src="data:image/png;base64,{data}">'
-            f"<figcaption>{esc(f.title)}: {esc(f.caption)} "
-            f"(also as {esc(f.name)}.png and {esc(f.name)}.svg)</figcaption></figure>"
-        )
-
-    parts.append(f"<h1>hexdesign report: {esc(name)}</h1>")
-    parts.append(
-        f"<p>Source: <code>{esc(d['source'])}</code>; hexdesign {esc(d['hexdesign']['version'])}. "
-        "Lengths in the problem's unit, angles in degrees; designs are (R1, r1), "
-        "the base and platform radii.</p>"
-    )
-    summary = ['<div class="summary">']
-    if design["found"]:
-        state = (
-            '<span class="ok">verified</span>'
-            if design["verified"]
-            else '<span class="bad">VERIFICATION FAILED: a bug in hexdesign, please report it</span>'
-        )
-        summary.append(
-            f"<p><b>Design:</b> R1 = {_fmt(design['design']['R1'])}, "
-            f"r1 = {_fmt(design['design']['r1'])} ({state} by check_design, "
-            f"kinds {esc(', '.join(design['kinds_verified']))}).</p>"
-            f"<p><b>Tolerance:</b> {_fmt(design['tolerance'])}: every design within this "
-            "distance of (R1, r1) is inside the inner region, hence meets every "
-            f"requirement; R1 and r1 may each be off by up to ±{_fmt(design['tolerance_each'])}.</p>"
-        )
-        missing = [k for k in design["kinds_modelled"] if k not in design["kinds_verified"]]
-        if missing:
-            summary.append(
-                f'<p class="bad">Not independently verified: {esc(", ".join(missing))} '
-                "(check_design does not check these kinds yet).</p>"
-            )
-        for line in design["reasons"]:
-            summary.append(f'<p class="bad">{esc(line)}</p>')
-    else:
-        summary.append(
-            f'<p class="bad">No design: the allowable region is empty.</p>'
-            f"<p>Because {esc(design['empty_reason'])}.</p>"
-        )
-    summary.append("</div>")
-    parts += summary
-
-    parts.append("<h2>Allowable regions</h2>")
+    problem = d["problem"]
+    units = problem.get("units")
+    design, regions = d["design"], d["regions"]
+    figures = {
+        f.name: {
+            "name": f.name,
+            "title": f.title,
+            "caption": f.caption,
+            "data": base64.b64encode(f.png).decode("ascii"),
+        }
+        for f in report.figures
+    }
     plain, inner, outer = regions["plain"], regions["inner"], regions["outer"]
-    gap = regions["gap"]
-    parts.append(
-        f"<p>Window R1 in [{_fmt(regions['window']['R1'][0])}, {_fmt(regions['window']['R1'][1])}], "
-        f"r1 in [{_fmt(regions['window']['r1'][0])}, {_fmt(regions['window']['r1'][1])}]; "
-        f"boundary error ≤ {_fmt(regions['error_bound'], 3)} (tolerance "
-        f"{_fmt(regions['tolerance'], 3)} of the window); kinds: "
-        f"{esc(', '.join(regions['kinds']))}. The inner bound holds only valid designs, the "
-        "outer bound every valid design. Gap between them (Hausdorff distance of the common "
-        f"regions): {_fmt(gap['hausdorff'], 4)}.</p>"
-    )
-    rows: list[list[Any]] = [
+    region_rows: list[list[Any]] = [
         ["whole robot", inner["area"], plain["area"], outer["area"], plain["empty_reason"] or ""]
     ]
     for i, leg in enumerate(plain["legs"]):
-        rows.append(
+        region_rows.append(
             [
                 f"leg {leg['leg']}",
                 inner["legs"][i]["area"],
@@ -590,18 +542,30 @@ def _html(report: Report) -> str:
                 leg["empty_reason"],
             ]
         )
-    parts.append(_table(["", "inner area", "area", "outer area", "empty because"], rows, (0, 4)))
-    figure("regions")
-
-    parts.append("<h2>Chosen design</h2>")
-    if design["parts"]:
-        parts.append(
-            "<p>The centre of the largest circle inscribed in the inner common region, per "
-            "connected part, best first. The tolerance is the exact distance from the design "
-            "to the inner region's boundary (a guaranteed clearance); no design of the part "
-            "has a clearance larger than tolerance + accuracy.</p>"
-        )
-        rows = [
+    attribution = d["attribution"]
+    agreement = attribution.get("agreement")
+    return {
+        "name": problem.get("name") or d["source"],
+        "source": d["source"],
+        "version": d["hexdesign"]["version"],
+        "css": _CSS,
+        "u": f" {units}" if units else "",
+        "up": f" ({units})" if units else "",
+        "u2": f" ({units}²)" if units else "",
+        "unit_name": units or "the problem's length unit (the file names none: add 'units:')",
+        "fmt": _fmt,
+        "cell_class": _cell_class,
+        "figures": figures,
+        "design": design,
+        "facts": _design_facts(design, units),
+        "missing": [k for k in design["kinds_modelled"] if k not in design["kinds_verified"]],
+        "legs": _leg_rows(problem),
+        "trajectories": _trajectory_rows(problem),
+        "problem_notes": _problem_notes(problem),
+        "regions": regions,
+        "region_rows": region_rows,
+        "requirements_text": _requirements_text(design, units),
+        "part_rows": [
             [
                 k + 1,
                 p["R1"],
@@ -613,131 +577,174 @@ def _html(report: Report) -> str:
                 p["margin"],
             ]
             for k, p in enumerate(design["parts"])
-        ]
-        parts.append(
-            _table(
-                ["part", "R1", "r1", "tolerance", "accuracy", "area", "verified", "margin"], rows
-            )
-        )
-        circle = design["circle_check"]
-        if circle:
-            parts.append(
-                f"<p>Tolerance circle: {circle['points']} points checked, "
-                f"{'all valid' if circle['valid'] else 'SOME INVALID'} "
-                f"(worst margin {_fmt(circle['margin'], 4)}).</p>"
-            )
-    figure("design")
+        ],
+        "verification": d["verification"],
+        "worst_rows": _worst_rows(d["verification"], units),
+        "verification_tables": _verification_tables(d["verification"], units),
+        "workspace": _workspace_groups(d),
+        "attribution": attribution,
+        "agreement": None if agreement is None else 100 * agreement,
+        "attribution_rows": [
+            [r["leg"] or "window edge", r["kind"], r["constraint"] or "-", 100 * r["share"]]
+            for r in attribution["shares"]
+        ],
+    }
 
-    parts.append("<h2>Verification</h2>")
-    verification = d["verification"]
+
+def _design_facts(design: dict[str, Any], units: str | None) -> list[list[Any]]:
+    if not design["found"]:
+        return []
+    u = f" {units}" if units else ""
+    req = design["requirements"]
+    return [
+        ["tolerance", f"{_fmt(design['tolerance'], 4)}{u}: every design within this distance "
+         f"meets every requirement; R1 and r1 may each be off by ±{_fmt(design['tolerance_each'], 4)}{u}"
+         f" (floor {_fmt(req['tolerance_floor'], 4)}{u})"],
+        ["worst condition number", f"{_fmt(design['condition'], 3)} (moment columns divided by "
+         f"L = {_fmt(design['condition_length'], 4)}{u}; bound {_fmt(req['max_condition'])})"],
+        ["singularity margin", f"{_fmt(design['singularity_margin'], 4)}{u} to the nearest "
+         "design not certified singularity-free"],
+        ["binding", design["binding"]],
+    ]  # fmt: skip
+
+
+def _requirements_text(design: dict[str, Any], units: str | None) -> str:
+    req = design["requirements"]
+    if not (req["positive"] or req["singularity_free"] or req["max_condition"]):
+        return "none: the whole inner region"
+    u = f" {units}" if units else ""
+    return (
+        f"positive radii, a tolerance of at least {_fmt(req['tolerance_floor'], 4)}{u}, "
+        f"certified singularity-free, worst condition number at most {_fmt(req['max_condition'])}"
+    )
+
+
+def _joint_text(limit: Any) -> str:
+    if limit is None:
+        return "-"
+    return ", ".join(f"{k} {v}" for k, v in limit.items() if k != "frame") or "-"
+
+
+def _leg_rows(problem: dict[str, Any]) -> list[list[Any]]:
+    joints = problem.get("joints", {})
+    rows = []
+    for k, leg in enumerate(problem["legs"], start=1):
+        base = leg.get("base_joint", joints.get("base"))
+        platform = leg.get("platform_joint", joints.get("platform"))
+        rows.append(
+            [k, leg["alpha"], leg["beta"], leg["rho_min"], leg["rho_max"],
+             leg["rho_max"] / leg["rho_min"] if leg["rho_min"] > 0 else None,
+             _joint_text(base), _joint_text(platform)]
+        )  # fmt: skip
+    return rows
+
+
+def _trajectory_rows(problem: dict[str, Any]) -> list[list[Any]]:
+    rows = []
+    for k, t in enumerate(problem["trajectories"], start=1):
+        path = np.asarray(t["path"], float)
+        length = float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
+        fmt3 = ", ".join
+        rows.append(
+            [t.get("name") or str(k), fmt3(_fmt(a, 4) for a in t["orientation"]), len(path),
+             fmt3(_fmt(c, 5) for c in path[0]), fmt3(_fmt(c, 5) for c in path[-1]), length]
+        )  # fmt: skip
+    return rows
+
+
+def _problem_notes(problem: dict[str, Any]) -> str:
+    notes = [f"Euler angles {problem['euler']}"]
+    if "interference" in problem:
+        notes.append(
+            f"link interference checked (link diameter {problem['interference']['link_diameter']})"
+        )
+    if "window" in problem:
+        w = problem["window"]
+        notes.append(f"window R1 in {w['R1']}, r1 in {w['r1']}")
+    return "; ".join(notes) + "."
+
+
+def _kind_unit(kind: str, units: str | None) -> str:
+    if kind == "joints":
+        return "degrees"
+    if kind == "singularity":
+        return "normalised det J"
+    return units or "length units"
+
+
+def _worst_rows(verification: dict[str, Any] | None, units: str | None) -> list[list[Any]]:
     if verification is None:
-        parts.append("<p>No design to verify.</p>")
-    else:
-        parts.append(
-            "<p>check_design, written from the 3-D geometry independently of the regions, "
-            f"on every leg and segment: {'valid' if verification['valid'] else 'INVALID'}, "
-            f"worst margin {_fmt(verification['margin'], 4)} (each kind's margins are in its own "
-            "unit: lengths for lengths, degrees for joint angles).</p>"
+        return []
+    rows = []
+    for kind, table in verification["by_kind"].items():
+        worst = min(table, key=lambda r: math.inf if r["margin"] is None else r["margin"])
+        legs = worst.get("legs") or [worst.get("leg")]
+        where = (
+            f"leg{'s' if len(legs) > 1 else ''} {' and '.join(str(x) for x in legs)}, trajectory "
+            f"{worst['trajectory_name'] or worst['trajectory'] + 1}, segment {worst['segment'] + 1}"
         )
-        for kind, table in verification["by_kind"].items():
-            parts.append(f"<h3>{esc(kind)}</h3>")
-            if kind == "length":
-                rows = [
-                    [
-                        r["leg"],
-                        r["trajectory_name"] or r["trajectory"],
-                        r["segment"],
-                        r.get("min_length"),
-                        r.get("max_length"),
-                        r.get("rho_min"),
-                        r.get("rho_max"),
-                        r["margin"],
-                        r["ok"],
-                    ]
-                    for r in table
-                ]
-                header = ["leg", "trajectory", "segment", "min length", "max length",
-                          "rho_min", "rho_max", "margin", "ok"]  # fmt: skip
-                parts.append(_table(header, rows, (1,)))
-            else:
-                rows = [
-                    [
-                        " and ".join(str(leg) for leg in r["legs"]),
-                        r["trajectory_name"] or r["trajectory"],
-                        r["segment"],
-                        r["constraint"],
-                        r["quantity"],
-                        r["value"],
-                        r["limit"],
-                        r["margin"],
-                        r["ok"],
-                    ]
-                    for r in table
-                ]
-                header = ["legs", "trajectory", "segment", "constraint", "quantity", "worst value",
-                          "limit", "margin", "ok"]  # fmt: skip
-                parts.append(_table(header, rows, (1, 3, 4)))
+        constraint = worst.get("constraint") or (
+            "rho_min" if worst.get("min_length", 0) - (worst.get("rho_min") or 0) <= worst["margin"]
+            else "rho_max"
+        )  # fmt: skip
+        rows.append(
+            [kind, worst["margin"], _kind_unit(kind, units), constraint, where, worst["ok"]]
+        )
+    return rows
 
-    parts.append("<h2>Workspace</h2>")
-    if not d["workspace"]:
-        parts.append("<p>No design, so no workspace.</p>")
+
+def _verification_tables(
+    verification: dict[str, Any] | None, units: str | None
+) -> list[tuple[str, dict[str, Any]]]:
+    if verification is None:
+        return []
+    out = []
+    for kind, table in verification["by_kind"].items():
+        unit = _kind_unit(kind, units)
+        if kind == "length":
+            header = ["leg", "trajectory", "segment", "min length", "max length", "rho_min",
+                      "rho_max", "margin", "ok"]  # fmt: skip
+            rows = [
+                [r["leg"], r["trajectory_name"] or r["trajectory"] + 1, r["segment"] + 1,
+                 r.get("min_length"), r.get("max_length"), r.get("rho_min"), r.get("rho_max"),
+                 r["margin"], r["ok"]]
+                for r in table
+            ]  # fmt: skip
+            text: tuple[int, ...] = (1,)
+        else:
+            header = ["legs", "trajectory", "segment", "constraint", "quantity", "worst value",
+                      "limit", "margin", "ok"]  # fmt: skip
+            rows = [
+                [" and ".join(str(leg) for leg in r["legs"]),
+                 r["trajectory_name"] or r["trajectory"] + 1, r["segment"] + 1, r["constraint"],
+                 r["quantity"], r["value"], r["limit"], r["margin"], r["ok"]]
+                for r in table
+            ]  # fmt: skip
+            text = (1, 3, 4)
+        failing = sum(1 for r in table if not r["ok"])
+        out.append(
+            (kind, {"header": header, "rows": rows, "text": text, "unit": unit,
+                    "failing": failing, "ok": failing == 0})
+        )  # fmt: skip
+    return out
+
+
+def _workspace_groups(d: dict[str, Any]) -> list[dict[str, Any]]:
+    groups = []
     for group in d["workspace"]:
-        psi, theta, phi = group["orientation"]
         names = ", ".join(
-            (d["problem"]["trajectories"][k].get("name") or f"trajectories[{k}]")
+            (d["problem"]["trajectories"][k].get("name") or f"trajectory {k + 1}")
             for k in group["trajectories"]
-        )
-        parts.append(
-            f"<h3>Orientation ({_fmt(psi)}, {_fmt(theta)}, {_fmt(phi)}): {esc(names)}</h3>"
         )
         rows = [
             [c["z"], c["area"], c["error_bound"], ", ".join(c["clipped"]),
              ", ".join(c["not_clipped"]) or "-", c["empty_reason"]]
             for c in group["cuts"]
         ]  # fmt: skip
-        parts.append(
-            _table(
-                ["z", "area", "error bound", "clipped by", "not clipped", "empty because"],
-                rows,
-                (3, 4, 5),
-            )
+        groups.append(
+            {"orientation": [_fmt(a) for a in group["orientation"]], "names": names, "rows": rows}
         )
-    figure("workspace")
-    figure("robot")
-
-    parts.append("<h2>The paper's Figure 3</h2>")
-    figure("figure3")
-
-    parts.append("<h2>Which constraint bounds the region where</h2>")
-    attribution = d["attribution"]
-    if attribution["samples"]:
-        agreement = attribution["agreement"]
-        parts.append(
-            f"<p>{attribution['samples']} points spread along the common region's boundary; "
-            "each is attributed to the leg whose own region's boundary is nearest (or the "
-            "window's edge), and within it to the nearest kind. Independently, the "
-            "constraint with the smallest margin in check_design involves that leg at "
-            f"{_fmt(None if agreement is None else 100 * agreement, 3)} % of the samples.</p>"
-        )
-        rows = [
-            [r["leg"] or "window edge", r["kind"], r["constraint"] or "-", 100 * r["share"]]
-            for r in attribution["shares"]
-        ]
-        parts.append(
-            _table(["leg", "kind", "active constraint", "share of the boundary (%)"], rows, (1, 2))
-        )
-    else:
-        parts.append("<p>The region is empty: no boundary to attribute.</p>")
-    figure("attribution")
-
-    parts.append("<h2>The problem</h2>")
-    parts.append(f"<pre>{esc(json.dumps(d['problem'], indent=2))}</pre>")
-    body = "\n".join(parts)
-    return (
-        '<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
-        f"<title>hexdesign report: {esc(name)}</title>\n<style>{_CSS}</style>\n</head>\n"
-        f"<body>\n{body}\n</body>\n</html>\n"
-    )
+    return groups
 
 
 # --------------------------------------------------------------------------- paper figures
