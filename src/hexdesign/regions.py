@@ -89,6 +89,38 @@ class Regions:
     def __bool__(self) -> bool:
         return not self.is_empty
 
+    def __repr__(self) -> str:
+        name = self.problem.name or self.problem.source
+        if self.is_empty:
+            return f"Regions({name!r}, {self.bound}: empty: {self.empty_reason})"
+        return (
+            f"Regions({name!r}, {self.bound}: area {self.area:.6g}, "
+            f"{len(shapely.get_parts(self.common))} part(s), error <= {self.error_bound:.2g})"
+        )
+
+    def _repr_svg_(self) -> str:
+        """The common region (filled) and each leg's outline, for notebooks."""
+        x0, y0, x1, y1 = self.window.bounds
+        size = max(x1 - x0, y1 - y0) or 1.0
+        stroke = size / 300
+        paths = []
+        for geom in self.legs:
+            if not geom.is_empty:
+                paths.append(
+                    geom.svg(scale_factor=stroke, fill_color="none", opacity=0.8).replace(
+                        'fill="#66cc99"', 'fill="none"'
+                    )
+                )
+        if not self.common.is_empty:
+            paths.append(self.common.svg(scale_factor=stroke, fill_color="#555555", opacity=0.7))
+        body = "".join(paths)
+        # SVG's y axis points down: flip it, so that r1 grows upwards.
+        return (
+            f'<svg xmlns="http://www.w3.org/2000/svg" width="320" height="320" '
+            f'viewBox="{x0} {-y1} {x1 - x0} {y1 - y0}">'
+            f'<g transform="scale(1,-1)">{body}</g></svg>'
+        )
+
     @property
     def area(self) -> float:
         """Area of the common region, in squared length units."""

@@ -106,7 +106,7 @@ def test_rho_max_fails_on_the_end_of_a_segment() -> None:
         assert lo == pytest.approx(start, abs=1e-13)
         assert hi == 1.0
     assert verdict.reasons()[0] == (
-        f"leg 1, trajectory 'T0' segment 0: length {math.hypot(5, 60):.6g} > rho_max 60"
+        f"leg 1, trajectory 'T0' segment 1: length {math.hypot(5, 60):.6g} > rho_max 60"
         f" for lambda in [{start:.6g}, 1]"
     )
 
@@ -308,7 +308,7 @@ def test_verdicts_to_table() -> None:
     assert rows[0]["margin"] == pytest.approx(60 - math.hypot(5, 60))
     assert rows[0]["failures"] == 6
     assert (rows[0]["worst_kind"], rows[0]["worst_constraint"]) == ("length", "rho_max")
-    assert rows[0]["worst"] == "leg 1, trajectory 'T0' segment 0"
+    assert rows[0]["worst"] == "leg 1, trajectory 'T0' segment 1"
     assert rows[1]["margin"] == 0.0
     json.dumps(rows, allow_nan=False)
     assert verdicts_to_table([]) == []

@@ -653,7 +653,7 @@ def test_check_angles_are_analytic_for_vertical_legs():
     reasons = failing.reasons()
     assert len(reasons) == 3
     assert reasons[0] == (
-        "leg 1, trajectory 'lift' segment 0: angle 10 > base cone 8 for lambda in [0, 1]"
+        "leg 1, trajectory 'lift' segment 1: angle 10 > base cone 8 for lambda in [0, 1]"
     )
 
 

@@ -41,7 +41,7 @@ Examples
 >>> bool(verdict)
 False
 >>> verdict.reasons()[0]
-"leg 1, trajectory 'T0' segment 0: length 40.3113 < rho_min 45 for lambda in [0, 0.236068]"
+"leg 1, trajectory 'T0' segment 1: length 40.3113 < rho_min 45 for lambda in [0, 0.236068]"
 >>> bool(check_design(problem, 15.0, 10.0, kinds=()))
 True
 """
@@ -166,13 +166,15 @@ class CheckItem:
         return self.margin >= 0.0
 
     def label(self) -> str:
-        """Which legs and segment, for example ``"leg 3, trajectory 'T0' segment 1"``."""
+        """Which legs and segment, 1-based, for example ``"leg 3, trajectory 'T0' segment 1"``
+        (the first segment of trajectory T0)."""
         if len(self.legs) == 1:
             legs = f"leg {self.legs[0]}"
         else:
             legs = "legs " + " and ".join(str(leg) for leg in self.legs)
-        name = repr(self.trajectory_name) if self.trajectory_name else str(self.trajectory)
-        return f"{legs}, trajectory {name} segment {self.segment}"
+        # For people, numbers count from 1 (the fields stay 0-based indexes).
+        name = repr(self.trajectory_name) if self.trajectory_name else str(self.trajectory + 1)
+        return f"{legs}, trajectory {name} segment {self.segment + 1}"
 
     def reason(self) -> str:
         """One line saying how the constraint is broken, or that it holds."""
@@ -237,6 +239,27 @@ class Verdict:
 
     def __bool__(self) -> bool:
         return self.valid
+
+    def __repr__(self) -> str:
+        state = "valid" if self.valid else f"INVALID, {len(self.failures)} failing"
+        return (
+            f"Verdict(R1={self.R1:.6g}, r1={self.r1:.6g}: {state}, worst margin "
+            f"{self.margin:.4g}, kinds {', '.join(self.kinds) or 'none'})"
+        )
+
+    def _repr_html_(self) -> str:
+        """The verdict and its failures (or its worst item), for notebooks."""
+        from html import escape
+
+        state = "valid" if self.valid else "INVALID"
+        lines = [item.reason() for item in self.failures[:20]]
+        if self.valid and self.worst is not None:
+            lines = [f"worst: {self.worst.reason()} (margin {self.worst.margin:.4g})"]
+        items = "".join(f"<li>{escape(line)}</li>" for line in lines)
+        return (
+            f"<p><b>R1 = {self.R1:.6g}, r1 = {self.r1:.6g}: {state}</b> "
+            f"(kinds {escape(', '.join(self.kinds) or 'none')})</p><ul>{items}</ul>"
+        )
 
     @property
     def margin(self) -> float:

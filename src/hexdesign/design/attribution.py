@@ -55,7 +55,7 @@ class BoundaryAttribution:
         The distance from the sample to that leg's region boundary.
     active : (n,)
         The check's worst item at the sample, as ``"leg 3 rho_max, trajectory
-        'T0' segment 0"``.
+        'T0' segment 1"``.
     active_margin : (n,)
         Its margin (near 0 on the boundary).
     active_legs : (n,)

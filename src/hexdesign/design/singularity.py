@@ -95,6 +95,15 @@ class SingularityFreeRegion:
         yield self.inner
         yield self.outer
 
+    def __repr__(self) -> str:
+        return (
+            f"SingularityFreeRegion(inner area {self.inner.area:.6g}, outer area "
+            f"{self.outer.area:.6g}, error <= {self.error_bound:.3g})"
+        )
+
+    def _repr_html_(self) -> str:
+        return f"<p>{repr(self).replace('<', '&lt;')}</p>"
+
     def summary(self) -> dict[str, Any]:
         """JSON-ready numbers."""
         return {

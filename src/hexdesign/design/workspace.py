@@ -46,11 +46,11 @@ Examples
 --------
 >>> import hexdesign
 >>> problem = hexdesign.example_problem("demo")
->>> cut = workspace_cut(problem, 33.0, 3.0, 20.0)
->>> bool(cut), cut.contains(0.0, 0.0), cut.contains(100.0, 0.0)
+>>> cut = workspace_cut(problem, 346.6, 219.2, 430.0)  # mm
+>>> bool(cut), cut.contains(0.0, 0.0), cut.contains(1000.0, 0.0)
 (True, True, False)
->>> workspace_cut(problem, 33.0, 3.0, 200.0).empty_reason
-'leg 1: at z = 200 it cannot reach: its base joint is 200 below the platform joint, more than rho_max 50'
+>>> workspace_cut(problem, 346.6, 219.2, 700.0).empty_reason
+'leg 1: at z = 700 it cannot reach: its base joint is 700 below the platform joint, more than rho_max 650'
 """
 
 from __future__ import annotations
