@@ -178,54 +178,79 @@ def problem_size(problem):
     return hexdesign.allowable_region(problem).window.size
 
 
+DIP = DATA / "dip.yaml"  # a segment whose det J dips without a root near (346.6, 219.2)
+DIP_RESOLUTION = 500 / 128
+
+
+def _segment_has_root_near(problem, x, y, radius):
+    """Some design within ``radius`` of (x, y) meets a singularity (dense det J)."""
+    angles = np.linspace(0, 2 * np.pi, 12, endpoint=False)
+    candidates = [(x, y)] + [
+        (x + f * radius * np.cos(a), y + f * radius * np.sin(a)) for f in (0.5, 1.0) for a in angles
+    ]
+    return any(not _no_root(problem, cx, cy, samples=2001) for cx, cy in candidates)
+
+
 def test_the_free_region_bounds_agree_with_dense_det_j():
     """Designs of the inner bound have no root of det J on any segment; designs outside
-    the outer bound have one, by dense evaluation."""
-    problem = hexdesign.load_problem(DATA / "tilted.yaml")
-    sf = singularity_free_region(problem, resolution=problem_size(problem) / 128)
-    rng = np.random.default_rng(14)
-    x0, y0, x1, y1 = sf.window.bounds
-    pts = rng.uniform([x0, y0], [x1, y1], size=(400, 2))
+    the outer bound have one, by dense evaluation; on a segment whose det J dips."""
     import shapely
 
+    problem = hexdesign.load_problem(DIP)
+    sf = singularity_free_region(problem, resolution=DIP_RESOLUTION)
+    assert sf.cells["singular"] > 0 and sf.cells["free"] > 0
+    rng = np.random.default_rng(14)
+    x0, y0, x1, y1 = sf.window.bounds
+    pts = rng.uniform([x0, y0], [x1, y1], size=(600, 2))
     inside = shapely.contains_xy(sf.inner, pts[:, 0], pts[:, 1])
     outside = ~shapely.contains_xy(sf.outer.buffer(1e-9), pts[:, 0], pts[:, 1])
-    assert inside.any()
+    assert inside.sum() >= 40 and outside.sum() >= 20
     for x, y in pts[inside][:60]:
         assert _no_root(problem, x, y), (x, y)
-    for x, y in pts[outside][:60]:
+    for x, y in pts[outside][:40]:
         assert not _no_root(problem, x, y, samples=4001), (x, y)
 
 
 def test_splitting_lambda_certifies_segments_whose_det_j_dips():
     """On a segment whose det J dips towards zero without a root, the whole-segment hull
-    holds zero; lambda pieces certify the cells: the gap between the bounds shrinks."""
+    holds zero however small the cell: without lambda pieces the inner bound missed a
+    third of the region; with them the gap is cells within the error bound of a
+    singular design."""
+    import shapely
+
     import hexdesign.design.singularity as module
 
-    problem = hexdesign.load_problem(DATA / "tilted.yaml")
-    h = problem_size(problem) / 128
-    split = singularity_free_region(problem, resolution=h)
+    problem = hexdesign.load_problem(DIP)
+    split = singularity_free_region(problem, resolution=DIP_RESOLUTION)
+    saved = module.LAMBDA_PIECES
     try:
         module.LAMBDA_PIECES = (1,)
-        whole = singularity_free_region(problem, resolution=h)
+        whole = singularity_free_region(problem, resolution=DIP_RESOLUTION)
     finally:
-        module.LAMBDA_PIECES = (1, 4, 16)
-    assert whole.inner.area <= split.inner.area + 1e-9
+        module.LAMBDA_PIECES = saved
+    assert split.outer.equals(whole.outer)
     gap_split = split.outer.area - split.inner.area
     gap_whole = whole.outer.area - whole.inner.area
-    assert gap_split <= gap_whole + 1e-9
-    # every design the split certifies and the whole segment did not: no root, densely
-    extra = split.inner.difference(whole.inner)
-    if not extra.is_empty:
-        import shapely
-
-        pts = (
-            shapely.get_coordinates(shapely.sample_points(extra, 30, rng=3))
-            if hasattr(shapely, "sample_points")
-            else shapely.get_coordinates(extra.representative_point())
-        )
-        for x, y in pts:
-            assert _no_root(problem, x, y, samples=4001)
+    assert gap_whole > 0.3 * split.outer.area  # the bug: a third of the region missed
+    assert gap_split < gap_whole / 5
+    rng = np.random.default_rng(5)
+    # every design the pieces certify and the whole segment did not: no root, densely
+    extra = shapely.difference(split.inner, whole.inner)
+    assert extra.area > 0.3 * split.outer.area
+    x0, y0, x1, y1 = extra.bounds
+    pts = rng.uniform([x0, y0], [x1, y1], size=(400, 2))
+    pts = pts[shapely.contains_xy(extra, pts[:, 0], pts[:, 1])][:30]
+    assert len(pts) >= 10
+    for x, y in pts:
+        assert _no_root(problem, x, y, samples=4001), (x, y)
+    # what stays unknown is within the error bound of a singular design
+    gap = shapely.difference(split.outer, split.inner)
+    x0, y0, x1, y1 = gap.bounds
+    pts = rng.uniform([x0, y0], [x1, y1], size=(4000, 2))
+    pts = pts[shapely.contains_xy(gap, pts[:, 0], pts[:, 1])][:15]
+    assert len(pts) >= 5
+    for x, y in pts:
+        assert _segment_has_root_near(problem, x, y, split.error_bound), (x, y)
 
 
 def test_units_round_trip_and_reach_messages(capsys):
