@@ -233,3 +233,11 @@ def test_check_reads_like_an_engineers_note(capsys):
     assert {item["trajectory"] for item in data["items"]} == {1, 2, 3}
     failing = [item for item in data["items"] if item["failing"]]
     assert failing and failing[0]["failing_positions"][0][0] == [0.0, 0.0, 370.0]
+
+
+def test_check_says_what_negative_radii_are(capsys):
+    interference = str(EXAMPLES / "merlet-interference.yaml")
+    assert main(["check", interference, "--R1", "-31.8", "--r1", "-8.2"]) == 0
+    out = capsys.readouterr().out
+    assert "VALID" in out and "Figure 7 convention" in out
+    assert "R1 -> 31.8 with alpha + 180 and r1 -> 8.2 with beta + 180" in out

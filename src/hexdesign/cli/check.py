@@ -80,7 +80,12 @@ def _cmd_check(args: argparse.Namespace) -> int:
     from hexdesign.check import check_designs, check_kinds
 
     problem = load_problem_arg(args.problem)
-    verdicts = check_designs(problem, designs, kinds=check_kinds(args.singularity, problem))
+    from hexdesign.cli.common import progress_bar
+
+    with progress_bar(not args.json) as progress:
+        if progress is not None:
+            progress(f"checking {len(designs)} design{'s' if len(designs) > 1 else ''}", 0, 1)
+        verdicts = check_designs(problem, designs, kinds=check_kinds(args.singularity, problem))
     if args.json:
         payload: Any = [_verdict_json(problem, v) for v in verdicts]
         if args.designs is None:
@@ -135,6 +140,8 @@ def _print_verdict(problem: Any, v: Any, detailed: bool, table: bool) -> None:
     print(f"R1 = {v.R1:.6g}{u}, r1 = {v.r1:.6g}{u}: {state} (kinds checked: {kinds})")
     if not detailed:
         return
+    for note in _radius_notes(v):
+        print(f"  note: {note}")
     for kind in v.kinds:
         items = [item for item in v.items if item.kind == kind]
         if not items:
@@ -160,6 +167,25 @@ def _print_verdict(problem: Any, v: Any, detailed: bool, table: bool) -> None:
         )
     if table:
         _print_table(problem, v)
+
+
+def _radius_notes(v: Any) -> list[str]:
+    """What a design of non-positive radii is, in words."""
+    notes = []
+    turned = [
+        f"{name} -> {-value:.6g} with {angle} + 180"
+        for name, value, angle in (("R1", v.R1, "alpha"), ("r1", v.r1, "beta"))
+        if value < 0
+    ]
+    if turned:
+        notes.append(
+            "negative radii are the paper's Figure 7 convention: this robot is built as "
+            + " and ".join(turned)
+            + " (every attachment turned by 180 degrees)"
+        )
+    if v.R1 == 0 or v.r1 == 0:
+        notes.append("a radius of 0 puts every leg through one point: singular throughout")
+    return notes
 
 
 def _print_table(problem: Any, v: Any) -> None:
