@@ -242,16 +242,44 @@ def compute(ctx: Context) -> KindRegion:
             forbidden = snap.finish(shapely.union_all(arr, grid_size=snap.grid), None)
         legs.append(polygonal(shapely.difference(win, forbidden)))
     per_pair = raw if snap is None else [snap.finish(g, win) for g in raw]
+    cache: dict[int, list[shapely.Geometry]] = {}
     why = tuple(
-        _why_empty(ctx, k, plist, per_pair) if legs[k].is_empty else "" for k in range(n_legs)
+        _why_empty(ctx, k, plist, per_pair, cache) if legs[k].is_empty else ""
+        for k in range(n_legs)
     )
     return KindRegion(KIND, tuple(legs), why, ctx.window, FEATURE)
 
 
+def _single_trajectory(
+    ctx: Context,
+    trajectory: int,
+    k: int,
+    whole: shapely.Geometry,
+    cache: dict[int, list[shapely.Geometry]],
+) -> shapely.Geometry:
+    """The forbidden set of pair ``k`` on one trajectory, each trajectory computed once.
+
+    With a single trajectory it is ``whole``, the set over every trajectory: the same
+    computation, not repeated (it is the cost of a whole thick-link quadtree).
+    """
+    if len(ctx.problem.trajectories) == 1:
+        return whole
+    if trajectory not in cache:
+        cache[trajectory] = pair_regions(ctx, trajectory=trajectory)
+    return cache[trajectory][k]
+
+
 def _why_empty(
-    ctx: Context, leg: int, plist: tuple[Pair, ...], per_pair: list[shapely.Geometry]
+    ctx: Context,
+    leg: int,
+    plist: tuple[Pair, ...],
+    per_pair: list[shapely.Geometry],
+    cache: dict[int, list[shapely.Geometry]],
 ) -> str:
-    """Name the pair and the trajectory that leave leg ``leg`` no design."""
+    """Name the pair and the trajectory that leave leg ``leg`` no design.
+
+    ``cache`` keeps the per-trajectory sets between the legs of one call of :func:`compute`.
+    """
     problem = ctx.problem
     win = ctx.window_polygon
     full = 0.999999 * win.area
@@ -263,7 +291,7 @@ def _why_empty(
         if g.area < full:
             continue
         for t in range(len(problem.trajectories)):
-            single = pair_regions(ctx, trajectory=t)[plist.index(p)]
+            single = _single_trajectory(ctx, t, plist.index(p), g, cache)
             if single.area >= full:
                 return (
                     f"leg {leg + 1}: {p.label} interfere on {label_trajectory(problem, t)} "
