@@ -151,14 +151,10 @@ duplicate_key.yaml:
   location: "legs[0].rho_max"
   line: 6
   match: 'expected each key once, got ''rho_max'' again \(first given on line 5\)'
-anchor_and_alias.yaml:
-  location: ""
-  line: 2
-  match: 'anchors and aliases are not supported'
 alias_bomb.yaml:
   location: ""
-  line: 2
-  match: 'anchors and aliases are not supported'
+  line: 7
+  match: 'at most 1,000,000 YAML values with aliases expanded, got more \(an alias bomb\?\)'
 deeply_nested.yaml:
   location: ""
   line: 2
@@ -203,3 +199,7 @@ json_duplicate_key.json:
   location: "legs"
   line: 3
   match: 'expected each key once, got ''legs'' again \(first given on line 1\)'
+sexagesimal_alpha.yaml:
+  location: "legs[0].alpha"
+  line: 3
+  match: "expected a number, got string '1:30': base-60 numbers are not read"

@@ -191,7 +191,7 @@ HOSTILE = {
                 b"%c: &%c [*%c, *%c]\n" % (98 + i, 98 + i, 97 + i, 97 + i) for i in range(20)
             ),
         ),
-        "anchors and aliases are not supported",
+        "with aliases expanded, got more (an alias bomb?)",
     ),
     "empty": (
         lambda d: _write(d / "empty.yaml", b""),

@@ -35,7 +35,7 @@ import stat
 import types
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from importlib import resources
-from typing import Annotated, Any, Literal, Union, cast, get_args, get_origin
+from typing import Annotated, Any, BinaryIO, Literal, Union, cast, get_args, get_origin
 
 import yaml
 from pydantic import (
@@ -67,11 +67,15 @@ __all__ = [
     "MAX_FILE_BYTES",
     "MAX_MAGNITUDE",
     "MAX_NODES",
+    "TINY_COMPONENT",
+    "dump_problem",
     "example_names",
     "example_problem",
     "load_problem",
+    "load_problem_stream",
     "parse_problem",
     "problem_to_dict",
+    "well_scaled",
 ]
 
 MAX_FILE_BYTES = 16 * 1024 * 1024
@@ -155,6 +159,11 @@ def _fail(message: str) -> PydanticCustomError:
 
 def _number(value: object) -> float:
     """Accept int and float (not bool, not str), finite and of sane magnitude."""
+    if isinstance(value, str) and _SEXAGESIMAL.match(value):
+        raise _fail(
+            f"expected a number, got {_describe(value)}: base-60 numbers are not read"
+            " (YAML 1.1 would make 1:30 ninety); write it in decimal, such as 1.5"
+        )
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise _fail(f"expected a number, got {_describe(value)}")
     if isinstance(value, numbers.Integral):
@@ -207,7 +216,30 @@ def _list_of(length: int, what: str) -> Callable[[object], object]:
 def _non_zero(value: list[float]) -> list[float]:
     if math.hypot(*value) == 0:
         raise _fail("expected a non-zero vector, got [0, 0, 0]")
-    return value
+    return well_scaled(value)
+
+
+#: Directions whose largest component is below this are rescaled (:func:`well_scaled`).
+TINY_COMPONENT = 1e-100
+
+
+def well_scaled(value: Sequence[float]) -> list[float]:
+    """A non-zero direction, multiplied by a power of two when its components are tiny.
+
+    Only the direction of a cone axis or a face normal matters; components of 1e-200
+    would underflow when squared (a norm of 0, then NaN). Multiplying by a power of
+    two is exact, so the direction is kept to the last bit.
+
+    >>> well_scaled([1e-200, 0.0, -1e-200])
+    [0.7654505172902097, 0.0, -0.7654505172902097]
+    >>> well_scaled([0.0, 0.0, 2.0])
+    [0.0, 0.0, 2.0]
+    """
+    big = max(abs(float(c)) for c in value)
+    if big == 0.0 or big >= TINY_COMPONENT:
+        return [float(c) for c in value]
+    exponent = math.frexp(big)[1]
+    return [math.ldexp(float(c), -exponent) for c in value]
 
 
 def _increasing(value: list[float]) -> list[float]:
@@ -596,16 +628,70 @@ _BaseLoader: type[yaml.SafeLoader] = getattr(yaml, "CSafeLoader", yaml.SafeLoade
 
 
 class _Loader(_BaseLoader):  # type: ignore[valid-type,misc]
-    """The safe loader, also reading YAML 1.2 / JSON floats such as ``1e-3`` as numbers."""
+    """The safe loader, with numbers as a person reads them (docs/problem-format.md).
+
+    PyYAML follows YAML 1.1: ``020`` is octal (16), ``1:30`` is base 60 (90) and a float
+    needs a dot and a signed exponent. Here integers are decimal (``020`` is 20;
+    ``0x1F`` and ``0o17`` are hexadecimal and octal as written), ``1:30`` is text (and
+    so refused where a number is expected), and JSON's ``1e-05`` and ``2E3`` are numbers.
+    """
 
 
-# PyYAML follows YAML 1.1, where a float needs a dot and a signed exponent: without
-# this, JSON's 1e-05 and 2E3 would be strings.
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
-    list("-+0123456789."),
+_INT_TAG = "tag:yaml.org,2002:int"
+_FLOAT_TAG = "tag:yaml.org,2002:float"
+_INT = re.compile(r"^[-+]?(?:[0-9][0-9_]*|0x[0-9a-fA-F_]+|0o[0-7_]+)$")
+_FLOAT = re.compile(
+    r"""^(?:[-+]?[0-9][0-9_]*\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+    |[-+]?\.[0-9][0-9_]*(?:[eE][-+]?[0-9]+)?
+    |[-+]?(?:[0-9][0-9_]*)[eE][-+]?[0-9]+
+    |[-+]?\.(?:inf|Inf|INF)
+    |\.(?:nan|NaN|NAN))$""",
+    re.X,
 )
+_SEXAGESIMAL = re.compile(r"^[-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+(?:\.[0-9_]*)?$")
+
+_Loader.yaml_implicit_resolvers = {
+    first: [(tag, rx) for tag, rx in resolvers if tag not in (_INT_TAG, _FLOAT_TAG)]
+    for first, resolvers in _BaseLoader.yaml_implicit_resolvers.items()
+}
+_Loader.add_implicit_resolver(_INT_TAG, _INT, list("-+0123456789"))
+_Loader.add_implicit_resolver(_FLOAT_TAG, _FLOAT, list("-+0123456789."))
+
+
+def _construct_int(loader: yaml.SafeLoader, node: yaml.Node) -> int:
+    text = str(loader.construct_scalar(node)).replace("_", "")  # type: ignore[arg-type]
+    sign, digits = (-1, text[1:]) if text[:1] == "-" else (1, text.lstrip("+"))
+    try:
+        if digits[:2] in ("0x", "0X"):
+            return sign * int(digits[2:], 16)
+        if digits[:2] in ("0o", "0O"):
+            return sign * int(digits[2:], 8)
+        return sign * int(digits, 10)  # "020" is twenty, as a person reads it
+    except ValueError:
+        raise yaml.constructor.ConstructorError(
+            None, None, f"expected an integer, got {_quote(text)}", node.start_mark
+        ) from None
+
+
+def _construct_float(loader: yaml.SafeLoader, node: yaml.Node) -> float:
+    text = str(loader.construct_scalar(node))  # type: ignore[arg-type]
+    if ":" in text:  # an explicit !!float 1:30: base 60 is not read
+        raise yaml.constructor.ConstructorError(
+            None, None, f"expected a number, got {_quote(text)} (base-60 numbers are not read)",
+            node.start_mark,
+        )  # fmt: skip
+    return float(yaml.constructor.SafeConstructor.construct_yaml_float(loader, node))  # type: ignore[arg-type]
+
+
+_Loader.add_constructor(_INT_TAG, _construct_int)
+_Loader.add_constructor(_FLOAT_TAG, _construct_float)
+
+
+class _Dumper(yaml.SafeDumper):
+    """The safe dumper with the loader's resolvers: text that would read as a number is quoted."""
+
+
+_Dumper.yaml_implicit_resolvers = _Loader.yaml_implicit_resolvers
 
 
 def _mark_position(mark: Any) -> tuple[int | None, int | None]:
@@ -659,31 +745,63 @@ def _char_at(text: str, line: int, column: int) -> str:
 
 
 def _scan(text: str, source: str) -> None:
-    """Refuse aliases, anchors, deep nesting and huge documents before building nodes.
+    """Refuse alias bombs, recursive aliases, deep nesting and huge documents before
+    building nodes.
 
-    The check runs on the event stream, so it costs no memory, and it protects the
-    (recursive) composer from deep nesting and everything after from alias bombs.
+    The check runs on the event stream, so it costs no memory. Anchors and aliases
+    (and merge keys, ``<<: *base``) are read, and counted as expanded: every alias
+    adds the values and the depth of what it names, so a few lines that expand to a
+    billion values are refused here, before anything is built.
     """
     depth = nodes = 0
+    # Per anchor: its expanded size and depth. Per open collection: its anchor, the
+    # count of values when it opened, the depth below it.
+    sizes: dict[str, tuple[int, int]] = {}
+    stack: list[list[Any]] = []
+
+    def where(event: Any) -> dict[str, Any]:
+        line, column = _mark_position(event.start_mark)
+        return {"source": source, "line": line, "column": column}
+
+    def child(sub_depth: int) -> None:
+        if stack:
+            stack[-1][2] = max(stack[-1][2], sub_depth + 1)
+
     for event in yaml.parse(text, Loader=_Loader):
         if isinstance(event, yaml.AliasEvent):
-            line, column = _mark_position(event.start_mark)
-            raise ProblemError(
-                f"expected plain values, got the alias *{event.anchor}"
-                " (anchors and aliases are not supported: write the value out)",
-                source=source,
-                line=line,
-                column=column,
-            )
-        if isinstance(event, yaml.NodeEvent) and event.anchor is not None:
-            line, column = _mark_position(event.start_mark)
-            raise ProblemError(
-                f"expected plain values, got the anchor &{event.anchor}"
-                " (anchors and aliases are not supported)",
-                source=source,
-                line=line,
-                column=column,
-            )
+            if any(entry[0] == event.anchor for entry in stack):
+                raise ProblemError(
+                    f"expected an alias to a finished value, got *{_key_text(str(event.anchor))}"
+                    " inside the value it names (a recursive alias)",
+                    **where(event),
+                )
+            size, sub = sizes.get(str(event.anchor), (0, 0))  # undefined: the composer says so
+            nodes += size
+            child(sub)
+            if nodes > MAX_NODES:
+                raise ProblemError(
+                    f"expected at most {MAX_NODES:,} YAML values with aliases expanded, got more"
+                    " (an alias bomb?)",
+                    **where(event),
+                )
+            if depth + sub > MAX_DEPTH:
+                raise ProblemError(
+                    f"expected lists and mappings nested at most {MAX_DEPTH} deep with aliases"
+                    " expanded, got deeper",
+                    **where(event),
+                )
+            continue
+        if isinstance(event, yaml.ScalarEvent):
+            child(0)
+            if event.anchor is not None:
+                sizes[event.anchor] = (1, 0)
+        elif isinstance(event, yaml.CollectionStartEvent):
+            stack.append([event.anchor, nodes, 0])
+        elif isinstance(event, yaml.CollectionEndEvent):
+            anchor, start, sub = stack.pop()
+            child(sub)
+            if anchor is not None:
+                sizes[anchor] = (nodes - start, sub)
         if isinstance(event, yaml.CollectionStartEvent):
             depth += 1
             if depth > MAX_DEPTH:
@@ -928,6 +1046,22 @@ def load_problem(path: str | os.PathLike[str]) -> Problem:
     return _load_text(_read_text(source, source), source)
 
 
+def load_problem_stream(stream: BinaryIO, *, source: str = "<stdin>") -> Problem:
+    """Read and validate a problem from a binary stream (standard input for ``-``).
+
+    The same rules as :func:`load_problem`; at most :data:`MAX_FILE_BYTES` are read,
+    and errors name ``source``.
+    """
+    try:
+        raw = stream.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise ProblemError(f"cannot read: {exc.strerror or exc}", source=source) from None
+    if len(raw) > MAX_FILE_BYTES:
+        limit = f"{MAX_FILE_BYTES // 2**20} MiB"
+        raise ProblemError(f"expected at most {limit}, got more", source=source)
+    return _load_text(_decode(raw, source), source)
+
+
 def _load_text(text: str, source: str) -> Problem:
     root, data = _parse_yaml(text, source)
     return _validate(data, source=source, root=root)
@@ -1011,6 +1145,28 @@ def problem_to_dict(problem: Problem) -> dict[str, Any]:
             "r1": [float(v) for v in problem.window.r1],
         }
     return out
+
+
+def dump_problem(problem: Problem) -> str:
+    """The problem as YAML text that :func:`load_problem` reads back unchanged (but ``source``).
+
+    Written from :func:`problem_to_dict`, with the loader's own rules for numbers: a
+    name that would read as a number is quoted, floats keep every digit.
+
+    >>> p = example_problem("demo")
+    >>> _load_text(dump_problem(p), p.source) == p
+    True
+    """
+    header = "# hexdesign problem file (docs/problem-format.md)\n"
+    body = yaml.dump(
+        problem_to_dict(problem),
+        Dumper=_Dumper,
+        sort_keys=False,
+        allow_unicode=True,
+        default_flow_style=None,
+        width=100,
+    )
+    return header + body
 
 
 # ----------------------------------------------------------------------------
