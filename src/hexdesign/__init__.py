@@ -42,7 +42,10 @@ _LAZY = {
     "KindRegion": "regions",
     "check_design": "check",
     "check_designs": "check",
+    "check_table": "check",
+    "DesignTable": "check",
     "Verdict": "check",
+    "save_problem": "outputs.files",
     "to_geojson": "outputs.geojson",
     "best_design": "design.choice",
     "DesignChoice": "design.choice",
@@ -69,6 +72,7 @@ _LAZY = {
 __all__ = [
     "Cone",
     "DesignChoice",
+    "DesignTable",
     "HexdesignError",
     "Interference",
     "JointLimit",
@@ -88,6 +92,7 @@ __all__ = [
     "best_design",
     "check_design",
     "check_designs",
+    "check_table",
     "example_names",
     "example_problem",
     "load_problem",
@@ -96,6 +101,7 @@ __all__ = [
     "parse_problem",
     "performance",
     "problem_to_dict",
+    "save_problem",
     "singularity_free_region",
     "to_geojson",
     "workspace_cut",
@@ -103,7 +109,7 @@ __all__ = [
 ]
 
 if TYPE_CHECKING:  # pragma: no cover
-    from hexdesign.check import Verdict, check_design, check_designs
+    from hexdesign.check import DesignTable, Verdict, check_design, check_designs, check_table
     from hexdesign.design.choice import DesignChoice, best_design
     from hexdesign.design.indices import Load, performance
     from hexdesign.design.optimize import optimize_design
@@ -127,6 +133,7 @@ if TYPE_CHECKING:  # pragma: no cover
         Trajectory,
         Window,
     )
+    from hexdesign.outputs.files import save_problem
     from hexdesign.outputs.geojson import to_geojson
     from hexdesign.outputs.report import make_report, write_report
     from hexdesign.regions import KindRegion, Regions, allowable_region

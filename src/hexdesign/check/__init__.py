@@ -15,14 +15,22 @@ True
 """
 
 from hexdesign.check.core import CheckItem, Verdict, Where, verdicts_to_table
-from hexdesign.check.verify import check_design, check_designs, check_kinds
+from hexdesign.check.verify import (
+    DesignTable,
+    check_design,
+    check_designs,
+    check_kinds,
+    check_table,
+)
 
 __all__ = [
     "CheckItem",
+    "DesignTable",
     "Verdict",
     "Where",
     "check_design",
     "check_designs",
     "check_kinds",
+    "check_table",
     "verdicts_to_table",
 ]

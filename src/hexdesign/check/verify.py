@@ -7,9 +7,11 @@ over chunks of designs.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
 
-from numpy.typing import ArrayLike
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 # The kinds register themselves when imported (order: the registry's order).
 from hexdesign.check import lengths  # noqa: F401  # isort: skip
@@ -20,6 +22,7 @@ from hexdesign.check.core import (
     CHECKERS,
     CHUNK_ELEMENTS,
     Context,
+    SegmentTable,
     Verdict,
     as_designs,
     build_verdicts,
@@ -28,7 +31,7 @@ from hexdesign.check.core import (
 )
 from hexdesign.model.problem import Problem
 
-__all__ = ["check_design", "check_designs", "check_kinds"]
+__all__ = ["DesignTable", "check_design", "check_designs", "check_kinds", "check_table"]
 
 
 def check_design(
@@ -82,14 +85,106 @@ def check_designs(
     if len(pairs) == 0:
         return []
     table = segment_table(problem)
-    per_chunk = max(1, CHUNK_ELEMENTS // max(1, table.n_segments * table.n_legs))
     verdicts: list[Verdict] = []
-    for start in range(0, len(pairs), per_chunk):
-        chunk = pairs[start : start + per_chunk]
+    for chunk in _chunks(pairs, table):
         context = Context(problem, table, chunk[:, 0].copy(), chunk[:, 1].copy())
         batches = [CHECKERS[kind](context) for kind in chosen]
         verdicts.extend(build_verdicts(chunk, batches, table.names, chosen))
     return verdicts
+
+
+def _chunks(pairs: NDArray[np.float64], table: SegmentTable) -> Iterator[NDArray[np.float64]]:
+    """Rows of ``pairs`` in pieces whose checker arrays stay cache-sized."""
+    per_chunk = max(1, CHUNK_ELEMENTS // max(1, table.n_segments * table.n_legs))
+    for start in range(0, len(pairs), per_chunk):
+        yield pairs[start : start + per_chunk]
+
+
+@dataclass(frozen=True)
+class DesignTable:
+    """The verdicts of many designs as arrays, without their items (:func:`check_table`).
+
+    Attributes
+    ----------
+    R1, r1
+        The designs, (n,) each, in the problem's length unit.
+    valid
+        (n,) bool: ``bool(check_design(problem, R1[i], r1[i]))``.
+    margin
+        (n,): the verdict's :attr:`~hexdesign.check.core.Verdict.margin` (each kind in
+        its own unit; ``inf`` when no constraint is checked).
+    kinds
+        The constraint kinds that were checked.
+    """
+
+    R1: NDArray[np.float64]
+    r1: NDArray[np.float64]
+    valid: NDArray[np.bool_]
+    margin: NDArray[np.float64]
+    kinds: tuple[str, ...]
+
+    def __len__(self) -> int:
+        return len(self.R1)
+
+
+def check_table(
+    problem: Problem, designs: ArrayLike, *, kinds: Iterable[str] | None = None
+) -> DesignTable:
+    """Verify many designs as :func:`check_designs` does, returning arrays, not verdicts.
+
+    For bulk use (a million designs): the designs are checked in cache-sized chunks
+    and only the validity and the worst margin of each is kept, so the memory is
+    that of the input plus a few arrays of length n (no per-design objects).
+
+    Parameters
+    ----------
+    problem
+        The robot and its trajectories.
+    designs
+        Array-like of shape (n, 2): rows ``(R1, r1)``, of any length. Empty in, empty out.
+    kinds
+        The constraint kinds to check; by default those the problem asks for.
+
+    Returns
+    -------
+    DesignTable
+        ``valid[i]`` and ``margin[i]`` equal ``bool(v)`` and ``v.margin`` of
+        ``v = check_design(problem, *designs[i])``.
+
+    Raises
+    ------
+    ValueError
+        If ``designs`` is not (n, 2) and finite, or a kind is unknown.
+
+    Examples
+    --------
+    >>> from hexdesign.model.loading import example_problem
+    >>> t = check_table(example_problem("demo"), [(37.5, 9.4), (5.0, 60.0)])
+    >>> t.valid.tolist() == [bool(check_design(example_problem("demo"), 37.5, 9.4)), False]
+    True
+    """
+    chosen = resolve_kinds(kinds, problem)
+    pairs = as_designs(designs)
+    n = len(pairs)
+    valid = np.ones(n, bool)
+    margin = np.full(n, np.inf)
+    if n:
+        table = segment_table(problem)
+        start = 0
+        for chunk in _chunks(pairs, table):
+            part = slice(start, start + len(chunk))
+            context = Context(problem, table, chunk[:, 0].copy(), chunk[:, 1].copy())
+            for kind in chosen:
+                batch = CHECKERS[kind](context)
+                if batch.value.shape[1] == 0:
+                    continue
+                limit = np.broadcast_to(batch.limit, batch.value.shape)
+                upper = np.array([b == "upper" for b in batch.bound], dtype=bool)
+                m = np.where(upper, limit - batch.value, batch.value - limit)
+                valid[part] &= np.all(m >= 0.0, axis=1)
+                margin[part] = np.minimum(margin[part], m.min(axis=1))
+            start += len(chunk)
+    return DesignTable(pairs[:, 0].copy(), pairs[:, 1].copy(), valid, margin, chosen)
 
 
 def check_kinds(singularity: bool, problem: Problem | None = None) -> tuple[str, ...] | None:

@@ -4,18 +4,27 @@ from __future__ import annotations
 
 import argparse
 import json
-from pathlib import Path
+import math
+import sys
+import textwrap
+import warnings
+from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from hexdesign.cli.common import (
     EXIT_INVALID,
     EXIT_OK,
+    STDIN,
     UsageError,
+    check_outputs,
     load_problem_arg,
+    progress_bar,
 )
 
 if TYPE_CHECKING:  # pragma: no cover
-    pass
+    import numpy as np
+    from numpy.typing import NDArray
 
 __all__ = ["register"]
 
@@ -23,10 +32,14 @@ __all__ = ["register"]
 def register(subparsers: Any) -> None:
     """Add the ``check`` subcommand."""
     c = subparsers.add_parser("check", help="verify designs exactly against a problem file")
-    c.add_argument("problem", help="problem file (YAML or JSON)")
+    c.add_argument("problem", help="problem file (YAML or JSON; - reads standard input)")
     c.add_argument("--R1", type=float, help="base radius")
     c.add_argument("--r1", type=float, help="platform radius")
-    c.add_argument("--designs", metavar="FILE.csv", help="CSV with columns R1,r1: many designs")
+    c.add_argument(
+        "--designs",
+        metavar="FILE.csv",
+        help="CSV with columns R1,r1: many designs (- reads standard input)",
+    )
     c.add_argument("--json", action="store_true", help="print the verdicts as JSON")
     c.add_argument("--verbose", "-v", action="store_true", help="list every leg and segment")
     c.add_argument(
@@ -37,59 +50,157 @@ def register(subparsers: Any) -> None:
     c.set_defaults(handler=_cmd_check)
 
 
-def _read_designs(path: str) -> list[tuple[float, float]]:
+def _read_designs(path: str) -> NDArray[np.float64]:
+    """The designs of a CSV file (``-``: standard input) as an (n, 2) array, all checked.
+
+    Read as a stream into a compact array (16 bytes a design), so that a million
+    rows cost little memory; every row is checked before any verdict is printed.
+    A UTF-8 byte-order mark (Excel's "CSV UTF-8") is skipped.
+    """
     import csv
-    import math
+    import io
+    from array import array
+
+    import numpy as np
 
     try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise UsageError(f"--designs {path}: cannot read: {exc}") from None
-    rows = list(csv.reader(text.splitlines()))
-    if not rows:
-        raise UsageError(f"{path}: empty file, expected a header line 'R1,r1'")
-    header = [h.strip() for h in rows[0]]
-    if "R1" not in header or "r1" not in header:
-        raise UsageError(f"{path}:1: expected columns R1 and r1 in the header, got {header}")
-    i, j = header.index("R1"), header.index("r1")
-    designs = []
-    for n, row in enumerate(rows[1:], start=2):
-        if not row or all(not c.strip() for c in row):
-            continue
-        try:
-            x, y = float(row[i]), float(row[j])
-        except (ValueError, IndexError):
-            raise UsageError(f"{path}:{n}: expected two numbers R1, r1, got {row}") from None
-        if not (math.isfinite(x) and math.isfinite(y)):
-            raise UsageError(f"{path}:{n}: expected finite numbers, got {row}")
-        designs.append((x, y))
-    if not designs:
-        raise UsageError(f"{path}: no designs after the header")
-    return designs
+        if path == STDIN:
+            stream: io.TextIOBase = io.TextIOWrapper(
+                sys.stdin.buffer, encoding="utf-8-sig", newline=""
+            )
+        else:
+            stream = open(path, encoding="utf-8-sig", newline="")
+    except OSError as exc:
+        raise UsageError(f"--designs {path}: cannot read: {exc.strerror or exc}") from None
+    shown = "<stdin>" if path == STDIN else path
+    values = array("d")
+    try:
+        with stream:
+            rows = csv.reader(stream)
+            header = [h.strip() for h in next(rows, [])]
+            if not header:
+                raise UsageError(f"{shown}: empty file, expected a header line 'R1,r1'")
+            if "R1" not in header or "r1" not in header:
+                raise UsageError(
+                    f"{shown}:1: expected columns R1 and r1 in the header, got {header}"
+                )
+            i, j = header.index("R1"), header.index("r1")
+            for row in rows:
+                if not row or all(not c.strip() for c in row):
+                    continue
+                try:
+                    x, y = float(row[i]), float(row[j])
+                except (ValueError, IndexError):
+                    raise UsageError(
+                        f"{shown}:{rows.line_num}: expected two numbers R1, r1, got {row}"
+                    ) from None
+                if not (abs(x) <= MAX_RADIUS and abs(y) <= MAX_RADIUS):
+                    raise UsageError(
+                        f"{shown}:{rows.line_num}: expected finite numbers of magnitude at most"
+                        f" 1e12, got {row}"
+                    )
+                values.append(x)
+                values.append(y)
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise UsageError(f"--designs {shown}: cannot read: {exc}") from None
+    if not values:
+        raise UsageError(f"{shown}: no designs after the header")
+    return np.frombuffer(values, dtype=float).reshape(-1, 2)
+
+
+#: The largest radius accepted, as for every number of a problem file.
+MAX_RADIUS = 1e12
+
+
+def _radius(flag: str, value: float | None) -> float | None:
+    if value is not None and not (math.isfinite(value) and abs(value) <= MAX_RADIUS):
+        raise UsageError(
+            f"{flag}: expected a finite number of magnitude at most 1e12, got {value:g}"
+        )
+    return value
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
+    _radius("--R1", args.R1)
+    _radius("--r1", args.r1)
+    check_outputs(inputs=[args.problem, args.designs])
     if args.designs is not None:
         if args.R1 is not None or args.r1 is not None:
             raise UsageError("check: give either --R1 and --r1, or --designs, not both")
+        if args.designs == STDIN and args.problem == STDIN:
+            raise UsageError("check: the problem and --designs cannot both be standard input (-)")
         designs = _read_designs(args.designs)
     elif args.R1 is None or args.r1 is None:
         raise UsageError("check: expected --R1 X --r1 Y, or --designs FILE.csv")
     else:
-        designs = [(args.R1, args.r1)]
-    from hexdesign.check import check_designs, check_kinds
+        import numpy as np
 
+        designs = np.array([[args.R1, args.r1]])
     problem = load_problem_arg(args.problem)
-    verdicts = check_designs(problem, designs, kinds=check_kinds(args.singularity, problem))
+    with warnings.catch_warnings():
+        # A huge radius overflows to inf: the verdict says so, the warning would not help.
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return _stream_verdicts(problem, designs, args)
+
+
+#: Designs checked (and printed) at a time: the memory of a run is that of one chunk.
+STREAM_CHUNK = 4096
+
+
+def _stream_verdicts(problem: Any, designs: NDArray[np.float64], args: argparse.Namespace) -> int:
+    """Check and print the designs chunk by chunk (bounded memory, linear time)."""
+    from hexdesign.check import check_designs, check_kinds, check_table
+
+    kinds = check_kinds(args.singularity, problem)
+    many = args.designs is not None
+    detailed = args.verbose or not many
+    all_valid = True
+    out = sys.stdout
+    first = True
+    if args.json and many:
+        out.write("[")
+    with progress_bar(many and len(designs) > STREAM_CHUNK) as progress:
+        for start in range(0, len(designs), STREAM_CHUNK):
+            chunk = designs[start : start + STREAM_CHUNK]
+            if progress is not None:
+                progress("checking designs", start, len(designs))
+            if args.json or detailed:
+                verdicts: Sequence[Any] = check_designs(problem, chunk, kinds=kinds)
+            else:
+                table = check_table(problem, chunk, kinds=kinds)
+                verdicts = [_Row(*row) for row in zip(
+                    table.R1.tolist(), table.r1.tolist(), table.valid.tolist(), table.margin.tolist(),
+                    strict=True,
+                )]  # fmt: skip
+            for v in verdicts:
+                all_valid = all_valid and bool(v)
+                if args.json:
+                    text = json.dumps(v.to_dict(), indent=2)
+                    if many:
+                        text = ("\n" if first else ",\n") + textwrap.indent(text, "  ")
+                    out.write(text)
+                    first = False
+                else:
+                    _print_verdict(v, detailed)
     if args.json:
-        payload: Any = [v.to_dict() for v in verdicts]
-        if args.designs is None:
-            payload = payload[0]
-        print(json.dumps(payload, indent=2))
-    else:
-        for v in verdicts:
-            _print_verdict(v, args.verbose or len(verdicts) == 1)
-    return EXIT_OK if all(verdicts) else EXIT_INVALID
+        out.write(("\n]\n" if not first else "]\n") if many else "\n")
+    return EXIT_OK if all_valid else EXIT_INVALID
+
+
+@dataclass(frozen=True)
+class _Row:
+    """One design of :func:`hexdesign.check.check_table`, read as :func:`_print_verdict` reads a verdict."""
+
+    R1: float
+    r1: float
+    valid: bool
+    margin: float
+
+    def __bool__(self) -> bool:
+        return self.valid
+
+    def reasons(self) -> list[str]:  # pragma: no cover - only the detailed output lists them
+        return []
 
 
 def _print_verdict(v: Any, detailed: bool) -> None:

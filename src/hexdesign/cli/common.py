@@ -8,8 +8,10 @@ code. Nothing heavy is imported at module level (``hexdesign --help`` stays fast
 from __future__ import annotations
 
 import argparse
+import os
+import stat
 import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -24,9 +26,11 @@ __all__ = [
     "EXIT_OK",
     "EXIT_USAGE",
     "MAX_MESSAGE",
+    "STDIN",
     "TOLERANCE_HELP",
     "Parser",
     "UsageError",
+    "check_outputs",
     "check_plot_suffix",
     "check_writable",
     "load_problem_arg",
@@ -86,22 +90,102 @@ def one_screen(message: str) -> str:
     return message
 
 
+#: The name standing for standard input, for the problem and for ``--designs``.
+STDIN = "-"
+
+
 def load_problem_arg(path: str) -> Problem:
+    """The problem file of a command; ``-`` reads it from standard input."""
+    if path == STDIN:
+        from hexdesign.model.loading import load_problem_stream
+
+        return load_problem_stream(sys.stdin.buffer, source="<stdin>")
     from hexdesign.model.loading import load_problem
 
     return load_problem(path)
 
 
-def check_writable(*paths: str | None) -> None:
-    """Fail before computing (exit 2, nothing written) when an output cannot be written."""
-    for path in paths:
+def check_outputs(
+    *,
+    inputs: Iterable[str | None] = (),
+    files: Mapping[str, str | None] | None = None,
+    dirs: Mapping[str, str | None] | None = None,
+    folders: Mapping[str, str | None] | None = None,
+    dir_accepts: Callable[[str], bool] | None = None,
+) -> None:
+    """Refuse, before computing (exit 2, nothing written), outputs that would do harm.
+
+    Every command that writes calls this once, with its inputs and its outputs
+    (option name to path, None when not given): ``files`` single files, ``dirs``
+    folders written whole (replacing an earlier run's, whose file names
+    ``dir_accepts``), ``folders`` folders that files are added to. Refused: an output
+    on the same file as an input (``region base.yaml --geojson base.yaml``) or a
+    folder holding an input, two outputs on one path, an output file that is a
+    directory or whose parent is missing or a file, a folder that is a file, and a
+    whole folder that would replace files hexdesign did not write. Devices and FIFOs
+    are written through, symbolic links followed (``docs/files.md``).
+    """
+    from hexdesign.outputs.files import (
+        OutputError,
+        check_output_dir,
+        check_output_file,
+        check_output_folder,
+    )
+
+    given = [(flag, path, "file") for flag, path in (files or {}).items()]
+    given += [(flag, path, "dir") for flag, path in (dirs or {}).items()]
+    given += [(flag, path, "folder") for flag, path in (folders or {}).items()]
+    sources = [p for p in inputs if p is not None and p != STDIN]
+    seen: dict[str, str] = {}
+    for flag, path, kind in given:
         if path is None:
             continue
-        parent = Path(path).resolve().parent
-        if not parent.is_dir():
-            raise UsageError(f"cannot write {path}: directory {parent} does not exist")
-        if Path(path).is_dir():
-            raise UsageError(f"cannot write {path}: it is a directory")
+        try:
+            if kind == "dir":
+                check_output_dir(path, accept=dir_accepts)
+            elif kind == "folder":
+                check_output_folder(path)
+            else:
+                check_output_file(path)
+        except OutputError as exc:
+            raise UsageError(str(exc) if flag == path else f"{flag}: {exc}") from None
+        key = _identity(path)
+        shown = path if flag == path else f"{flag} {path}"
+        if key in seen:
+            raise UsageError(
+                f"{shown}: the same file as {seen[key]}; give each output its own path"
+            )
+        seen[key] = shown
+        for source in sources:
+            if _identity(source) == key:
+                raise UsageError(f"{shown}: it is the input {source}; it would be overwritten")
+            if kind == "dir" and _inside(source, path):
+                raise UsageError(f"{shown}: it holds the input {source}; it would be replaced")
+
+
+def _identity(path: str) -> str:
+    """The file a path names: symbolic links followed, hard links seen through."""
+    real = os.path.realpath(path)
+    try:
+        info = os.stat(real)
+    except OSError:
+        return real
+    if stat.S_ISREG(info.st_mode):
+        return f"inode:{info.st_dev}:{info.st_ino}"
+    return real
+
+
+def _inside(source: str, folder: str) -> bool:
+    real, top = os.path.realpath(source), os.path.realpath(folder)
+    return os.path.commonpath([real, top]) == top
+
+
+def check_writable(*paths: str | None) -> None:
+    """Fail before computing (exit 2, nothing written) when an output cannot be written.
+
+    Kept for commands that have no input to compare with; prefer :func:`check_outputs`.
+    """
+    check_outputs(files={str(path): path for path in paths if path is not None})
 
 
 def check_plot_suffix(path: str | None) -> None:
@@ -122,17 +206,9 @@ def tolerance_arg(value: float | None) -> float | None:
 
 
 def out_dir(path: str) -> Path:
-    """Refuse (exit 2, nothing written) an output that cannot be a directory."""
-    out = Path(path)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {out}: exists and is not a directory")
-    parent = out.resolve().parent
-    probe = parent
-    while not probe.exists():
-        probe = probe.parent
-    if not probe.is_dir():
-        raise UsageError(f"--out {out}: {probe} is not a directory")
-    return out
+    """Refuse (exit 2, nothing written) an output folder that cannot be a directory."""
+    check_outputs(folders={"--out": path})
+    return Path(path)
 
 
 @contextmanager

@@ -11,6 +11,7 @@ from hexdesign.cli.common import (
     DEMO_EXAMPLE,
     EXIT_OK,
     UsageError,
+    check_outputs,
 )
 from hexdesign.cli.region import print_summary, write_region_outputs
 
@@ -40,9 +41,8 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         raise UsageError(
             f"--example: unknown example {args.example!r}; expected one of {example_names()}"
         )
+    check_outputs(folders={"--out": args.out})
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {out}: exists and is not a directory")
     from hexdesign.regions import allowable_region
 
     problem = example_problem(args.example)

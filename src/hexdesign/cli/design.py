@@ -16,6 +16,7 @@ from hexdesign.cli.common import (
     EXIT_INVALID,
     EXIT_OK,
     TOLERANCE_HELP,
+    check_outputs,
     load_problem_arg,
     tolerance_arg,
 )
@@ -48,6 +49,7 @@ def _cmd_design(args: argparse.Namespace) -> int:
 
     from hexdesign.design.choice import best_design
 
+    check_outputs(inputs=[args.problem])
     problem = load_problem_arg(args.problem)
     with warnings.catch_warnings():
         # The failure is reported below, on stderr and in the exit code.

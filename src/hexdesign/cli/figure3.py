@@ -8,8 +8,8 @@ from typing import TYPE_CHECKING, Any
 from hexdesign.cli.common import (
     EXIT_OK,
     UsageError,
+    check_outputs,
     check_plot_suffix,
-    check_writable,
     load_problem_arg,
     use_agg,
 )
@@ -35,7 +35,7 @@ def register(subparsers: Any) -> None:
 
 def _cmd_figure3(args: argparse.Namespace) -> int:
     check_plot_suffix(args.out)
-    check_writable(args.out)
+    check_outputs(inputs=[args.problem], files={"--out": args.out})
     problem = load_problem_arg(args.problem)
     leg, seg = args.leg - 1, args.segment - 1
     if not 0 <= leg < len(problem.legs):

@@ -17,8 +17,8 @@ from hexdesign.cli.common import (
     EXIT_INVALID,
     EXIT_OK,
     UsageError,
+    check_outputs,
     check_plot_suffix,
-    check_writable,
     load_problem_arg,
 )
 
@@ -122,7 +122,7 @@ def _positive(name: str, value: float | None, *, zero: bool = False) -> None:
 
 def _cmd_optimize(args: argparse.Namespace) -> int:
     check_plot_suffix(args.plot)
-    check_writable(args.plot, args.geojson)
+    check_outputs(inputs=[args.problem], files={"--plot": args.plot, "--geojson": args.geojson})
     _positive("--load", args.load, zero=True)
     _positive("--sensor-error", args.sensor_error)
     _positive("--actuator-speed", args.actuator_speed)

@@ -11,8 +11,8 @@ from typing import TYPE_CHECKING, Any, TextIO
 from hexdesign.cli.common import (
     EXIT_OK,
     UsageError,
+    check_outputs,
     check_plot_suffix,
-    check_writable,
     load_problem_arg,
     use_agg,
 )
@@ -47,7 +47,7 @@ def register(subparsers: Any) -> None:
 
 def _cmd_region(args: argparse.Namespace) -> int:
     check_plot_suffix(args.plot)
-    check_writable(args.geojson, args.plot)
+    check_outputs(inputs=[args.problem], files={"--geojson": args.geojson, "--plot": args.plot})
     if args.tolerance is not None and not (0 < args.tolerance < 0.1):
         raise UsageError(f"--tolerance: expected a number in (0, 0.1), got {args.tolerance}")
     from hexdesign.regions import DEFAULT_TOLERANCE, allowable_region

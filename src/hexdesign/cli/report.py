@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from hexdesign.cli.common import (
@@ -16,8 +17,8 @@ from hexdesign.cli.common import (
     EXIT_OK,
     TOLERANCE_HELP,
     UsageError,
+    check_outputs,
     load_problem_arg,
-    out_dir,
     progress_bar,
     tolerance_arg,
     use_agg,
@@ -47,7 +48,10 @@ def register(subparsers: Any) -> None:
 
 def _cmd_report(args: argparse.Namespace) -> int:
     tolerance = tolerance_arg(args.tolerance)
-    out = out_dir(args.out)
+    from hexdesign.outputs.report import is_report_file
+
+    check_outputs(inputs=[args.problem], dirs={"--out": args.out}, dir_accepts=is_report_file)
+    out = Path(args.out)
     problem = load_problem_arg(args.problem)
     if not 1 <= args.leg <= len(problem.legs):
         raise UsageError(f"--leg: expected 1 to {len(problem.legs)}, got {args.leg}")

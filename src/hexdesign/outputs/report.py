@@ -42,6 +42,7 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = [
     "Report",
     "ReportFigure",
+    "is_report_file",
     "make_report",
     "paper_figures",
     "verification_table",
@@ -260,20 +261,21 @@ def make_report(
 
 
 def write_report(report: Report, out_dir: str | Path) -> list[Path]:
-    """Write every file of ``report`` into ``out_dir`` (created if missing), atomically.
+    """Write the folder ``out_dir`` holding every file of ``report``, whole or not at all.
 
-    Returns the paths written, ``report.html`` first.
+    The folder is built beside it and renamed into place (an earlier report there is
+    replaced, none of its files left behind; a folder holding other files is refused:
+    :func:`hexdesign.outputs.files.write_directory`). Returns the paths written,
+    ``report.html`` first.
     """
-    from hexdesign.outputs.files import write_atomic
+    from hexdesign.outputs.files import write_directory
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    written = []
-    for name, content in report.files().items():
-        path = out / name
-        write_atomic(path, content)
-        written.append(path)
-    return written
+    return write_directory(out_dir, report.files(), accept=is_report_file)
+
+
+def is_report_file(name: str) -> bool:
+    """Whether ``name`` may be a file of a report folder (an earlier report is replaced whole)."""
+    return name in ("report.html", "report.json") or name.endswith((".png", ".svg"))
 
 
 def _regions_data(plain: Regions, inner: Regions, outer: Regions) -> dict[str, Any]:
