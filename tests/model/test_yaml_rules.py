@@ -105,7 +105,7 @@ def test_recursive_alias_is_refused(tmp_path: Path) -> None:
 
 def test_aliases_count_their_depth(tmp_path: Path) -> None:
     text = "a: &a " + "[" * (MAX_DEPTH - 2) + "1" + "]" * (MAX_DEPTH - 2) + "\nb: [[[[*a]]]]\n"
-    with pytest.raises(ProblemError, match="nested at most .* with aliases expanded"):
+    with pytest.raises(ProblemError, match=r"nested at most .* with aliases expanded"):
         load_problem(_write(tmp_path, text))
 
 

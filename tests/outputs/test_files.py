@@ -109,7 +109,7 @@ def test_write_directory_replaces_an_earlier_run_whole(tmp_path: Path) -> None:
 
 def test_write_directory_refuses_a_folder_of_other_files(tmp_path: Path) -> None:
     (tmp_path / "problem.yaml").write_text("keep")
-    with pytest.raises(OutputError, match="files that hexdesign did not write .problem.yaml."):
+    with pytest.raises(OutputError, match=r"files that hexdesign did not write \(problem.yaml\)"):
         write_directory(tmp_path, {"report.html": "x"})
     assert os.listdir(tmp_path) == ["problem.yaml"]
     check_output_dir(tmp_path, accept=lambda name: name.endswith(".yaml"))
