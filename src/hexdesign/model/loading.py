@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import difflib
 import math
-import numbers
 import os
 import re
 import stat
@@ -61,6 +60,18 @@ from hexdesign.model.problem import (
     Trajectory,
     Window,
 )
+from hexdesign.model.validation import (
+    MAX_MAGNITUDE,
+    TINY_COMPONENT,
+    Invalid,
+    number,
+    trusted,
+    well_scaled,
+)
+from hexdesign.model.validation import describe as _describe
+from hexdesign.model.validation import format_number as _format_number
+from hexdesign.model.validation import key_text as _key_text
+from hexdesign.model.validation import quote as _quote
 
 __all__ = [
     "MAX_DEPTH",
@@ -87,9 +98,6 @@ MAX_NODES = 1_000_000
 MAX_DEPTH = 32
 """Deepest nesting of lists and mappings in a problem file (the format needs 6)."""
 
-MAX_MAGNITUDE = 1e12
-"""Largest absolute value of any number in a problem."""
-_MAX_MAGNITUDE_TEXT = "1e12"
 
 _EXAMPLES_PACKAGE = "hexdesign"
 _EXAMPLES_DIR = "examples"
@@ -99,52 +107,6 @@ Loc = tuple[str | int, ...]
 # ----------------------------------------------------------------------------
 # Describing values in messages
 # ----------------------------------------------------------------------------
-
-
-def _describe(value: object) -> str:
-    """A short description of an input value, for "got ..." (never its full repr)."""
-    if value is None:
-        return "null"
-    if isinstance(value, bool):
-        return f"boolean {str(value).lower()}"
-    if isinstance(value, numbers.Integral):
-        number = int(value)
-        if abs(number) < 10**15:
-            return f"integer {number}"
-        digits = int(number.bit_length() * math.log10(2)) + 1
-        return f"an integer of about {digits} digits"
-    if isinstance(value, numbers.Real):
-        return f"number {_format_number(float(value))}"
-    if isinstance(value, str):
-        return f"string {_quote(value)}"
-    if isinstance(value, Mapping):
-        return "a mapping"
-    if isinstance(value, (list, tuple)):
-        n = len(value)
-        return "an empty list" if n == 0 else f"a list of {n} item{'s' if n != 1 else ''}"
-    return f"a value of type {type(value).__name__}"
-
-
-def _quote(text: str, limit: int = 40) -> str:
-    """``text`` quoted for a message: its repr (control characters escaped), cut past ``limit``."""
-    return repr(text if len(text) <= limit else text[: limit - 3] + "...")
-
-
-def _key_text(key: str) -> str:
-    """A key as shown in a key path: as written, or quoted when it could garble the message.
-
-    A file's keys are the user's text: a newline, a terminal escape or ten thousand
-    characters in an unknown key must not reach the screen as they are.
-    """
-    if len(key) <= 40 and key.isprintable() and not any(c in key for c in " .[]'\""):
-        return key
-    return _quote(key)
-
-
-def _format_number(value: float) -> str:
-    """The shortest text that reads back as ``value`` (as written in the file): 40, 1e13."""
-    text = repr(float(value)).removesuffix(".0")
-    return re.sub(r"e([+-])0*(\d)", lambda m: f"e{m[1].strip('+')}{m[2]}", text)
 
 
 def _fail(message: str) -> PydanticCustomError:
@@ -159,27 +121,10 @@ def _fail(message: str) -> PydanticCustomError:
 
 def _number(value: object) -> float:
     """Accept int and float (not bool, not str), finite and of sane magnitude."""
-    if isinstance(value, str) and _SEXAGESIMAL.match(value):
-        raise _fail(
-            f"expected a number, got {_describe(value)}: base-60 numbers are not read"
-            " (YAML 1.1 would make 1:30 ninety); write it in decimal, such as 1.5"
-        )
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise _fail(f"expected a number, got {_describe(value)}")
-    if isinstance(value, numbers.Integral):
-        if abs(int(value)) > MAX_MAGNITUDE:
-            raise _fail(
-                f"expected a number of magnitude at most {_MAX_MAGNITUDE_TEXT}, got {_describe(value)}"
-            )
-        return float(value)
-    number = float(value)
-    if not math.isfinite(number):
-        raise _fail(f"expected a finite number, got {_format_number(number)}")
-    if abs(number) > MAX_MAGNITUDE:
-        raise _fail(
-            f"expected a number of magnitude at most {_MAX_MAGNITUDE_TEXT}, got {_format_number(number)}"
-        )
-    return number
+    try:
+        return number(value)
+    except Invalid as exc:
+        raise _fail(str(exc)) from None
 
 
 def _non_negative(value: float) -> float:
@@ -217,29 +162,6 @@ def _non_zero(value: list[float]) -> list[float]:
     if math.hypot(*value) == 0:
         raise _fail("expected a non-zero vector, got [0, 0, 0]")
     return well_scaled(value)
-
-
-#: Directions whose largest component is below this are rescaled (:func:`well_scaled`).
-TINY_COMPONENT = 1e-100
-
-
-def well_scaled(value: Sequence[float]) -> list[float]:
-    """A non-zero direction, multiplied by a power of two when its components are tiny.
-
-    Only the direction of a cone axis or a face normal matters; components of 1e-200
-    would underflow when squared (a norm of 0, then NaN). Multiplying by a power of
-    two is exact, so the direction is kept to the last bit.
-
-    >>> well_scaled([1e-200, 0.0, -1e-200])
-    [0.7654505172902097, 0.0, -0.7654505172902097]
-    >>> well_scaled([0.0, 0.0, 2.0])
-    [0.0, 0.0, 2.0]
-    """
-    big = max(abs(float(c)) for c in value)
-    if big == 0.0 or big >= TINY_COMPONENT:
-        return [float(c) for c in value]
-    exponent = math.frexp(big)[1]
-    return [math.ldexp(float(c), -exponent) for c in value]
 
 
 def _increasing(value: list[float]) -> list[float]:
@@ -514,6 +436,12 @@ def _joint_limit(schema: _JointSchema | None) -> JointLimit | None:
 
 
 def _build(schema: _ProblemSchema, source: str) -> Problem:
+    # Validated by the schema: the objects do not check every number again.
+    with trusted():
+        return _build_trusted(schema, source)
+
+
+def _build_trusted(schema: _ProblemSchema, source: str) -> Problem:
     joints = Joints()
     if schema.joints is not None:
         joints = Joints(
@@ -648,7 +576,6 @@ _FLOAT = re.compile(
     |\.(?:nan|NaN|NAN))$""",
     re.X,
 )
-_SEXAGESIMAL = re.compile(r"^[-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+(?:\.[0-9_]*)?$")
 
 _Loader.yaml_implicit_resolvers = {
     first: [(tag, rx) for tag, rx in resolvers if tag not in (_INT_TAG, _FLOAT_TAG)]

@@ -1,7 +1,10 @@
 """The problem model: a robot, its limits and the trajectories it must follow.
 
-The objects here are frozen and validated once, by :func:`load_problem` or
-:func:`parse_problem`; the rest of the library trusts them.
+The objects here are frozen and validated once: by :func:`load_problem` or
+:func:`parse_problem` (with file, line and key path), or, when built from Python,
+by their own ``__post_init__``, with the same messages (``rho_min > rho_max``, NaN,
+a list where a number belongs are refused: :class:`~hexdesign.model.errors.ProblemError`
+with source ``"<python>"``). The rest of the library trusts them.
 
 Conventions (see ``docs/problem-format.md``):
 
@@ -13,8 +16,20 @@ Conventions (see ``docs/problem-format.md``):
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
+
+from hexdesign.model.errors import ProblemError
+from hexdesign.model.validation import (
+    Invalid,
+    describe,
+    format_number,
+    is_trusted,
+    number,
+    well_scaled,
+)
 
 __all__ = [
     "JOINT_FRACTION",
@@ -30,6 +45,48 @@ __all__ = [
 
 Vec3 = tuple[float, float, float]
 
+#: The source named by errors of objects built from Python.
+PYTHON_SOURCE = "<python>"
+
+
+def _refuse(where: str, message: str) -> ProblemError:
+    return ProblemError(message, source=PYTHON_SOURCE, location=where)
+
+
+def _num(obj: object, name: str, *, length: bool = False) -> None:
+    """Check the number field ``name`` of ``obj`` and store it as a float."""
+    try:
+        value = number(getattr(obj, name))
+    except Invalid as exc:
+        raise _refuse(f"{type(obj).__name__}.{name}", str(exc)) from None
+    if length and value < 0:
+        raise _refuse(
+            f"{type(obj).__name__}.{name}", f"expected a length >= 0, got {format_number(value)}"
+        )
+    object.__setattr__(obj, name, value)
+
+
+def _vector(where: str, value: Any, size: int, what: str) -> tuple[float, ...]:
+    if isinstance(value, (str, bytes)) or not isinstance(value, Sequence):
+        raise _refuse(where, f"expected a list of {size} {what}, got {describe(value)}")
+    if len(value) != size:
+        raise _refuse(where, f"expected {size} {what}, got {len(value)}")
+    out = []
+    for k, item in enumerate(value):
+        try:
+            out.append(number(item))
+        except Invalid as exc:
+            raise _refuse(f"{where}[{k}]", str(exc)) from None
+    return tuple(out)
+
+
+def _direction(where: str, value: Any) -> Vec3:
+    x, y, z = _vector(where, value, 3, "components [x, y, z]")
+    if math.hypot(x, y, z) == 0:
+        raise _refuse(where, "expected a non-zero vector, got [0, 0, 0]")
+    a, b, c = well_scaled([x, y, z])
+    return (a, b, c)
+
 
 @dataclass(frozen=True)
 class Cone:
@@ -37,6 +94,17 @@ class Cone:
 
     axis: Vec3
     half_angle: float
+
+    def __post_init__(self) -> None:
+        if is_trusted():
+            return
+        object.__setattr__(self, "axis", _direction("Cone.axis", self.axis))
+        _num(self, "half_angle")
+        if not 0 < self.half_angle <= 90:
+            raise _refuse(
+                "Cone.half_angle",
+                f"expected 0 < half_angle <= 90 degrees, got {format_number(self.half_angle)}",
+            )
 
 
 @dataclass(frozen=True)
@@ -52,6 +120,32 @@ class JointLimit:
     frame: Literal["radial", "base", "platform"] = "radial"
     pyramid: tuple[Vec3, ...] | None = None
     cone: Cone | None = None
+
+    def __post_init__(self) -> None:
+        if is_trusted():
+            return
+        if self.frame not in ("radial", "base", "platform"):
+            raise _refuse(
+                "JointLimit.frame",
+                f"expected one of 'radial', 'base', 'platform', got {describe(self.frame)}",
+            )
+        if self.pyramid is not None:
+            if isinstance(self.pyramid, (str, bytes)) or not isinstance(self.pyramid, Sequence):
+                raise _refuse(
+                    "JointLimit.pyramid", f"expected a list, got {describe(self.pyramid)}"
+                )
+            if not self.pyramid:
+                raise _refuse(
+                    "JointLimit.pyramid", "expected at least one face normal, got an empty list"
+                )
+            normals = tuple(
+                _direction(f"JointLimit.pyramid[{k}]", n) for k, n in enumerate(self.pyramid)
+            )
+            object.__setattr__(self, "pyramid", normals)
+        if self.cone is not None and not isinstance(self.cone, Cone):
+            raise _refuse("JointLimit.cone", f"expected a Cone, got {describe(self.cone)}")
+        if self.pyramid is None and self.cone is None:
+            raise _refuse("JointLimit", "expected at least one of 'pyramid', 'cone', got neither")
 
 
 @dataclass(frozen=True)
@@ -77,6 +171,24 @@ class Leg:
     base_joint: JointLimit | None = None
     platform_joint: JointLimit | None = None
 
+    def __post_init__(self) -> None:
+        if is_trusted():
+            return
+        _num(self, "alpha")
+        _num(self, "beta")
+        _num(self, "rho_min", length=True)
+        _num(self, "rho_max")
+        if not self.rho_max > self.rho_min:
+            raise _refuse(
+                "Leg.rho_max",
+                f"expected rho_max > rho_min = {format_number(self.rho_min)},"
+                f" got {format_number(self.rho_max)}",
+            )
+        for name in ("base_joint", "platform_joint"):
+            limit = getattr(self, name)
+            if limit is not None and not isinstance(limit, JointLimit):
+                raise _refuse(f"Leg.{name}", f"expected a JointLimit, got {describe(limit)}")
+
 
 @dataclass(frozen=True)
 class Trajectory:
@@ -85,6 +197,24 @@ class Trajectory:
     path: tuple[Vec3, ...]
     orientation: Vec3 = (0.0, 0.0, 0.0)
     name: str = ""
+
+    def __post_init__(self) -> None:
+        if is_trusted():
+            return
+        path = self.path
+        if isinstance(path, (str, bytes)) or not isinstance(path, Sequence):
+            raise _refuse("Trajectory.path", f"expected a list, got {describe(path)}")
+        if not path:
+            raise _refuse("Trajectory.path", "expected at least one point, got an empty list")
+        points = tuple(
+            _vector(f"Trajectory.path[{k}]", p, 3, "coordinates [x, y, z]")
+            for k, p in enumerate(path)
+        )
+        object.__setattr__(self, "path", points)
+        angles = _vector("Trajectory.orientation", self.orientation, 3, "angles [psi, theta, phi]")
+        object.__setattr__(self, "orientation", angles)
+        if not isinstance(self.name, str):
+            raise _refuse("Trajectory.name", f"expected a string, got {describe(self.name)}")
 
 
 #: For thick links sharing a joint: the fraction of each link, from the shared
@@ -99,6 +229,10 @@ class Interference:
 
     link_diameter: float = 0.0
 
+    def __post_init__(self) -> None:
+        if not is_trusted():
+            _num(self, "link_diameter", length=True)
+
 
 @dataclass(frozen=True)
 class Window:
@@ -106,6 +240,18 @@ class Window:
 
     R1: tuple[float, float]
     r1: tuple[float, float]
+
+    def __post_init__(self) -> None:
+        if is_trusted():
+            return
+        for name in ("R1", "r1"):
+            lo, hi = _vector(f"Window.{name}", getattr(self, name), 2, "numbers [lo, hi]")
+            if not lo < hi:
+                raise _refuse(
+                    f"Window.{name}",
+                    f"expected [lo, hi] with lo < hi, got [{format_number(lo)}, {format_number(hi)}]",
+                )
+            object.__setattr__(self, name, (lo, hi))
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
@@ -130,3 +276,32 @@ class Problem:
     window: Window | None = None
     name: str = ""
     source: str = "<mapping>"
+
+    def __post_init__(self) -> None:
+        if is_trusted():
+            return
+        for name, kind, what in (("legs", Leg, "leg"), ("trajectories", Trajectory, "trajectory")):
+            items = getattr(self, name)
+            if isinstance(items, (str, bytes)) or not isinstance(items, Sequence):
+                raise _refuse(f"Problem.{name}", f"expected a list, got {describe(items)}")
+            if not items:
+                raise _refuse(f"Problem.{name}", f"expected at least one {what}, got an empty list")
+            for k, item in enumerate(items):
+                if not isinstance(item, kind):
+                    raise _refuse(
+                        f"Problem.{name}[{k}]", f"expected a {kind.__name__}, got {describe(item)}"
+                    )
+            object.__setattr__(self, name, tuple(items))
+        euler = self.euler
+        if (
+            not isinstance(euler, str)
+            or len(euler) != 3
+            or not (set(euler) <= set("xyz") or set(euler) <= set("XYZ"))
+            or euler[0] == euler[1]
+            or euler[1] == euler[2]
+        ):
+            raise _refuse(
+                "Problem.euler",
+                "expected 3 axes from x, y, z, all upper case (intrinsic) or all lower case"
+                f" (extrinsic), no two consecutive equal, such as 'ZXZ'; got {describe(euler)}",
+            )
