@@ -15,11 +15,18 @@ zero-thickness links.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
 from hexdesign.model.problem import Cone, Interference, JointLimit, Leg, Problem, Trajectory
+
+if TYPE_CHECKING:  # pragma: no cover
+    from hexdesign.regions import Regions
+
+ROOT = Path(__file__).resolve().parents[1]
 
 __all__ = [
     "ALPHA",
@@ -121,6 +128,11 @@ class Case:
         The scaling series this case is a point of ('' if none).
     joints
         The joint limits of :func:`rays_problem` (``"base"``, ``"platform"``).
+    file
+        A problem file (relative to the repository) instead of the rays: the thick-link
+        reproducers of issue 15 and the shipped examples.
+    bounds
+        The bounds computed per call: ``("plain",)``, or all three as ``region --bounds`` does.
     """
 
     id: str
@@ -134,11 +146,42 @@ class Case:
     codac: float = 0.0
     scaling: str = ""
     joints: tuple[str, ...] = field(default=())
+    file: str = ""
+    bounds: tuple[str, ...] = ("plain",)
 
     def problem(self) -> Problem:
+        if self.file:
+            from hexdesign.model.loading import load_problem
+
+            return load_problem(ROOT / self.file)
         return rays_problem(
             self.n, joints=self.joints, interference="interference" in self.kinds, name=self.id
         )
+
+    def compute(self, problem: Problem) -> Regions:
+        """The regions of one timed call: every bound of :attr:`bounds`; the first is returned."""
+        from hexdesign.regions import allowable_region
+
+        first = allowable_region(problem, bound=self.bounds[0])  # type: ignore[arg-type]
+        for bound in self.bounds[1:]:
+            allowable_region(problem, bound=bound, window=first.window)  # type: ignore[arg-type]
+        return first
+
+
+def _thick(id: str, file: str, description: str, **kw: object) -> Case:
+    """A thick-link case of issue 15 (target: under 2 s and 300 MB, the same certified bound)."""
+    return Case(
+        id=id,
+        n=0,
+        kinds=("length", "interference"),
+        description=description,
+        target_time=2.0,
+        target_memory_mb=300.0,
+        repeats=3,
+        quick_repeats=1,
+        file=file,
+        **kw,  # type: ignore[arg-type]
+    )
 
 
 def _scaling(n: int, series: str, joints: tuple[str, ...], **kw: object) -> Case:
@@ -187,4 +230,26 @@ CASES: tuple[Case, ...] = (
     # Leg lengths alone under the 10,000-segment budget: necessary for the target
     # above, not sufficient; it is what can be measured while joints are not implemented.
     _scaling(10_000, "length", (), target_time=1.5, target_memory_mb=500.0),
+    # Thick links (issue 15): the shipped example and the three reproducers.
+    _thick(
+        "thick-links-example",
+        "src/hexdesign/examples/thick-links.yaml",
+        "thick-links example: 6 legs, 17 segments, links of diameter 3",
+    ),
+    _thick(
+        "thick-8legs",
+        "tests/data/slow_thick_links_8legs.yaml",
+        "8 legs (28 pairs), 2 segments, diameter 0.447; several legs left empty",
+    ),
+    _thick(
+        "thick-7legs-bounds",
+        "tests/data/slow_thick_links_7legs.yaml",
+        "7 legs, joint limits, 2 segments, diameter 2.35: plain, inner and outer (--bounds)",
+        bounds=("plain", "inner", "outer"),
+    ),
+    _thick(
+        "thick-flat",
+        "tests/data/slow_flat_thick.yaml",
+        "3 legs in the base plane, 1 segment, diameter 1",
+    ),
 )

@@ -59,10 +59,9 @@ QUICK_CASES = ("rays64-length", "rays10-length", "rays100-length", "rays10-lengt
 def engine_status(case: Case, problem: Any) -> tuple[Any, str]:
     """Run the warm-up call; return (regions, '') or (None, why the case is skipped)."""
     from hexdesign.model.errors import HexdesignError
-    from hexdesign.regions import allowable_region
 
     try:
-        regions = allowable_region(problem)
+        regions = case.compute(problem)
     except (HexdesignError, NotImplementedError) as exc:
         return None, f"allowable_region raised {type(exc).__name__}: {exc}"
     missing = [k for k in case.kinds if k not in regions.kinds]
@@ -142,7 +141,6 @@ def _bruteforce(problem: Any, regions: Any, grid: int, max_repeats: int) -> dict
 
 def run_case(case: Case, args: argparse.Namespace) -> dict[str, Any]:
     """Measure one case; see the module docstring."""
-    from hexdesign.regions import allowable_region
 
     res: dict[str, Any] = {
         "id": case.id,
@@ -177,7 +175,7 @@ def run_case(case: Case, args: argparse.Namespace) -> dict[str, Any]:
         repeats = min(repeats, max(3, int(args.case_budget / max(warm, 1e-9))))
     res["status"] = "ok"
     res["warmup_s"] = warm
-    res["time_s"] = time_calls(lambda: allowable_region(problem), repeats, warmup=False)
+    res["time_s"] = time_calls(lambda: case.compute(problem), repeats, warmup=False)
     res["region"] = _region_info(regions)
     median = res["time_s"]["median"]
     if args.bruteforce and (not args.quick or case.n <= 100):

@@ -32,6 +32,7 @@ from hexdesign.constraints.interference.common import (
 )
 from hexdesign.constraints.interference.exact import normalise_planes
 from hexdesign.geometry import base_directions, platform_directions
+from hexdesign.model.errors import ProblemTooLargeError
 from hexdesign.model.problem import JOINT_FRACTION, Problem
 from hexdesign.sets import overlay
 from hexdesign.sets.planar import EMPTY, polygonal
@@ -800,14 +801,56 @@ def _band_pieces(
     return np.concatenate(owners), np.concatenate(polys)
 
 
+#: Largest working memory the thick-link quadtree may be expected to need, in bytes
+#: (:func:`expected_bytes`); a larger problem is refused up front. Read at each call.
+MAX_THICK_BYTES = 8 * 2**30
+
+#: Bytes of working arrays per (band cell, segment), measured on the reproducers of
+#: issue 15 (300 to 600; the estimate is meant to be an upper bound).
+_BYTES_PER_CELL_SEGMENT = 1024
+
+
+def expected_bytes(
+    n_variants: int, n_segments: int, d: float, window: tuple[float, ...], tau: float
+) -> int:
+    """An estimate of the quadtree's peak working memory, in bytes, before it runs.
+
+    The band level ``L`` is where ``kappa h^2 / 2 <= tau d`` first holds (``kappa <= 4``
+    for unit directions); the band has about ``4 FIRST_CELLS 2^L`` cells per variant
+    (a boundary crossing the window), each with up to every segment.
+    """
+    xmin, ymin, xmax, ymax = window[:4]
+    h0 = max(xmax - xmin, ymax - ymin) / FIRST_CELLS
+    h_band = math.sqrt(2.0 * tau * d / 4.0)
+    level = min(MAX_LEVEL, max(0, math.ceil(math.log2(max(h0 / h_band, 1.0)))))
+    cells = n_variants * 4 * FIRST_CELLS * 2**level
+    return int(cells * n_segments * _BYTES_PER_CELL_SEGMENT)
+
+
 def thick_regions(
     ctx: Context, plist: tuple[Pair, ...], seg: Segments, d: float, segs: IntArray | None = None
 ) -> tuple[list[shapely.Geometry], float]:
-    """The forbidden set of every pair for cylinders of diameter ``d``; and the clearance error."""
+    """The forbidden set of every pair for cylinders of diameter ``d``; and the clearance error.
+
+    Raises :class:`~hexdesign.model.errors.ProblemTooLargeError`, before any work, when
+    :func:`expected_bytes` exceeds :data:`MAX_THICK_BYTES`.
+    """
     var = _variants(ctx.problem, plist)
     out: list[shapely.Geometry] = [EMPTY] * len(plist)
     if len(var.pair) == 0 or len(seg.start) == 0:
         return out, 0.0
+    n_segs = len(seg.start) if segs is None else len(segs)
+    need = expected_bytes(
+        len(var.pair), n_segs, d, ctx.window, clearance_tolerance(ctx.eps, ctx.window)
+    )
+    if need > MAX_THICK_BYTES:
+        raise ProblemTooLargeError(
+            f"{ctx.problem.source}: thick links would need about {need / 2**30:.1f} GiB "
+            f"({len(var.pair)} link pairs x {n_segs} segments, certified to the clearance "
+            f"tolerance), over the limit of {MAX_THICK_BYTES / 2**30:.1f} GiB "
+            "(hexdesign.constraints.interference.thick.MAX_THICK_BYTES); raise the tolerance, "
+            "shorten or split the trajectories, or split the problem"
+        )
     a = base_directions(ctx.problem)
     data = _ThickData(
         a[var.i], a[var.j], seg.platform[:, var.i].swapaxes(0, 1), seg.platform[:, var.j].swapaxes(0, 1),
