@@ -6,7 +6,7 @@ See the section "Links with thickness" of :mod:`hexdesign.constraints.interferen
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import shapely
@@ -416,6 +416,236 @@ class _Leaves:
     error: float  # a posteriori: the largest clearance error, in length units
 
 
+@dataclass
+class _Cells:
+    """The cells of one level: variant and grid position of each, and its (cell, segment) rows."""
+
+    v: IntArray
+    x: IntArray
+    y: IntArray
+    cs_cell: IntArray  # (n_cs,): the cell of each (cell, segment) row
+    cs_seg: IntArray  # (n_cs,): its segment
+
+
+@dataclass
+class _Tree:
+    """What :func:`_quadtree` accumulates over the levels (see :class:`_Leaves`)."""
+
+    forb: list[IntArray] = field(default_factory=list)
+    allow: list[IntArray] = field(default_factory=list)
+    kink_fv: list[IntArray] = field(default_factory=list)
+    kink_fr: list[FloatArray] = field(default_factory=list)
+    finals: list[_Final] = field(default_factory=list)
+    band: IntArray = field(default_factory=lambda: np.zeros((0, 3), np.intp))
+    band_values: FloatArray = field(default_factory=lambda: np.zeros((0, 4)))
+    band_error: FloatArray = field(default_factory=lambda: np.zeros(0))
+    kink: IntArray = field(default_factory=lambda: np.zeros((0, 3), np.intp))
+    band_level: int = -1
+    worst: float = 0.0
+
+    def leaves(self, level: int) -> _Leaves:
+        def cat(parts: list[IntArray], width: int) -> IntArray:
+            return np.concatenate(parts) if parts else np.zeros((0, width), np.intp)
+
+        return _Leaves(
+            self.band_level if self.band_level >= 0 else level,
+            cat(self.forb, 4),
+            cat(self.allow, 4),
+            self.band,
+            self.band_values,
+            self.band_error,
+            self.kink,
+            (
+                np.concatenate(self.kink_fv) if self.kink_fv else np.zeros(0, np.intp),
+                np.concatenate(self.kink_fr) if self.kink_fr else np.zeros((0, 4)),
+            ),
+            _cat_final(self.finals),
+            self.worst,
+        )
+
+
+@dataclass(frozen=True)
+class _Corners:
+    """The squared clearance at the corners of a level's cells (see :func:`_corner_values`)."""
+
+    D2: FloatArray  # (n_cs * 4,): per (cell, segment) row and corner, that segment's value
+    uniq: IntArray  # (u, 4): the evaluated (variant, segment, ix, iy)
+    cfg: FloatArray  # (u, 3): the minimising configuration of each
+    H: FloatArray  # (n_cells, 4): per cell corner, the least value over the segments there
+    corner_eval: IntArray  # (n_cells, 4): the row of ``uniq`` that gave it
+
+
+def _first_cells(V: int, nx: int, ny: int, segs: IntArray) -> _Cells:
+    gx, gy = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
+    cell_v = np.repeat(np.arange(V), nx * ny)
+    return _Cells(
+        cell_v,
+        np.tile(gx.ravel(), V),
+        np.tile(gy.ravel(), V),
+        np.repeat(np.arange(len(cell_v)), len(segs)),
+        np.tile(segs, len(cell_v)),
+    )
+
+
+def _corner_values(
+    data: _ThickData, cells: _Cells, h: float, origin: tuple[float, float]
+) -> _Corners:
+    """Evaluate every (variant, segment, corner) once; one value per grid vertex.
+
+    The value of a vertex is the least over every segment evaluated there, with its
+    configuration. A segment below d2 at a vertex is active in every cell around it,
+    so neighbours agree wherever it matters; a value below a cell's own is still a
+    valid corner value for its lower bound, and any configuration an upper bound.
+    """
+    xmin, ymin = origin
+    cs_cell = cells.cs_cell
+    vx = (cells.x[cs_cell, None] + _CORNERS[None, :, 0]).ravel()
+    vy = (cells.y[cs_cell, None] + _CORNERS[None, :, 1]).ravel()
+    cv = np.repeat(cells.v[cs_cell], 4)
+    uniq, inverse = _unique_rows(np.stack([cv, np.repeat(cells.cs_seg, 4), vx, vy], axis=1))
+    D2u, cfgu = data.squared_clearance(
+        uniq[:, 0], uniq[:, 1], xmin + uniq[:, 2] * h, ymin + uniq[:, 3] * h
+    )
+    D2 = D2u[inverse]  # (n_cs * 4,)
+    vuniq, vinv = _unique_rows(np.stack([cv, vx, vy], axis=1))
+    vmin = np.full(len(vuniq), np.inf)
+    np.minimum.at(vmin, vinv, D2)
+    varg = np.zeros(len(vuniq), np.intp)
+    at_min = np.flatnonzero(D2 <= vmin[vinv])
+    varg[vinv[at_min]] = inverse[at_min]
+    first = np.zeros(len(cells.v), np.intp)
+    first[cs_cell[::-1]] = np.arange(len(cs_cell))[::-1]
+    corner_vertex = vinv.reshape(-1, 4)[first]  # (n_cells, 4)
+    return _Corners(D2, uniq, cfgu, vmin[corner_vertex], varg[corner_vertex])
+
+
+def _cell_upper_bounds(
+    data: _ThickData, cells: _Cells, corners: _Corners, h: float, origin: tuple[float, float]
+) -> tuple[FloatArray, list[FloatArray], list[FloatArray]]:
+    """The upper bound of ``G2`` over each cell (the least over its corners' configurations
+    of the largest ``|L x + m|^2`` at its corners, a convex function), and those maps."""
+    xmin, ymin = origin
+    corner_xy = np.stack(
+        [
+            xmin + (cells.x[:, None] + _CORNERS[None, :, 0]) * h,
+            ymin + (cells.y[:, None] + _CORNERS[None, :, 1]) * h,
+        ],
+        axis=-1,
+    )  # (n_cells, 4, 2)
+    cell_ub = np.full(len(cells.v), np.inf)
+    Ls, ms = [], []
+    uniq = corners.uniq
+    for k in range(4):
+        e = corners.corner_eval[:, k]
+        L, m = data.configuration_map(uniq[e, 0], uniq[e, 1], corners.cfg[e])
+        f = np.einsum("nij,ncj->nci", L, corner_xy) + m[:, None, :]
+        cell_ub = np.minimum(cell_ub, np.sum(f * f, axis=-1).max(axis=1))
+        Ls.append(L)
+        ms.append(m)
+    return cell_ub, Ls, ms
+
+
+def _settle_undecided(
+    tree: _Tree,
+    cells: _Cells,
+    und: IntArray,
+    H: FloatArray,
+    bounds: tuple[list[FloatArray], list[FloatArray], FloatArray, FloatArray],
+    h: float,
+    d: float,
+    tau: float,
+    level: int,
+    last: bool,
+) -> IntArray:
+    """The second-order criterion on the undecided cells ``und``; returns those to split.
+
+    Before the band level: the first level at which :data:`PASS_FRACTION` of them pass
+    (or the last) becomes the band; the others (near kinks) go on alone. After it: kink
+    cells that pass, or reach the last level, are kept with their bounds (:class:`_Final`).
+    """
+    Ls, ms, rect, kap = bounds
+    err, lower, upper = _second_order(
+        H[und], [L[und] for L in Ls], [m[und] for m in ms], rect[und], kap[und], h
+    )
+    total = err + 0.5 * kap[und] * h * h
+    passes = total <= tau * d
+    if tree.band_level >= 0:  # in the kinks
+        final = passes | last
+        if final.any():
+            f_idx = und[final]
+            tree.finals.append(
+                _Final(
+                    cells.v[f_idx], rect[f_idx], lower[final], upper[final], np.full(len(f_idx), h)
+                )
+            )
+            tree.worst = max(tree.worst, float(total[final].max()) / d)
+        return und[~final]
+    if not (passes.mean() >= PASS_FRACTION or last):
+        return und
+    tree.band_level = level
+    good, bad = und[passes], und[~passes]
+    tree.band = np.stack([cells.v[good], cells.x[good], cells.y[good]], axis=1)
+    tree.band_values = H[good]
+    np.maximum.at(tree.band_error, cells.v[good], err[passes])
+    if len(good):
+        tree.worst = max(tree.worst, float(total[passes].max()) / d)
+    tree.kink = np.stack([cells.v[bad], cells.x[bad], cells.y[bad]], axis=1)
+    if last and len(bad):
+        sel = ~passes
+        tree.finals.append(
+            _Final(cells.v[bad], rect[bad], lower[sel], upper[sel], np.full(len(bad), h))
+        )
+        tree.worst = max(tree.worst, float(total[sel].max()) / d)
+        return np.zeros(0, np.intp)
+    return bad
+
+
+def _children(
+    tree: _Tree,
+    cells: _Cells,
+    split: BoolArray,
+    D2: FloatArray,
+    kappa: FloatArray,
+    h: float,
+    d2: float,
+    level: int,
+    record_allowed: bool,
+) -> _Cells:
+    """The four children of each cell to split, with the segments that may bring the
+    clearance below d in the parent (the others cannot, anywhere in it). Children
+    left without a segment are allowed (recorded when ``record_allowed``) and dropped."""
+    cs_cell = cells.cs_cell
+    sp_cs = np.flatnonzero(split[cs_cell])
+    lb_cs = _cell_lower_bound(
+        D2.reshape(-1, 4)[sp_cs], kappa[cells.v[cs_cell[sp_cs]]], np.full(len(sp_cs), h)
+    )
+    par_cs = sp_cs[lb_cs < d2]
+    new_id = np.full(len(cells.v), -1, np.intp)
+    parents = np.flatnonzero(split)
+    new_id[parents] = np.arange(len(parents))
+    cell_v = np.repeat(cells.v[parents], 4)
+    cell_x = (2 * cells.x[parents, None] + _CORNERS[None, :, 0]).ravel()
+    cell_y = (2 * cells.y[parents, None] + _CORNERS[None, :, 1]).ravel()
+    new_cs = (4 * new_id[cs_cell[par_cs], None] + np.arange(4)[None]).ravel()
+    new_seg = np.repeat(cells.cs_seg[par_cs], 4)
+    has = np.zeros(len(cell_v), bool)
+    has[new_cs] = True
+    if not has.all():
+        if record_allowed:
+            n_empty = int((~has).sum())
+            tree.allow.append(
+                np.stack(
+                    [cell_v[~has], np.full(n_empty, level + 1), cell_x[~has], cell_y[~has]],
+                    axis=1,
+                )
+            )
+        remap = np.full(len(cell_v), -1, np.intp)
+        remap[has] = np.arange(int(has.sum()))
+        new_cs = remap[new_cs]
+        cell_v, cell_x, cell_y = cell_v[has], cell_x[has], cell_y[has]
+    return _Cells(cell_v, cell_x, cell_y, new_cs, new_seg)
+
+
 def _quadtree(
     data: _ThickData,
     d: float,
@@ -432,10 +662,15 @@ def _quadtree(
     is drawn from the corner values (consistent between neighbours, so that the pieces
     form a coverage), and the few cells that miss the criterion (near kinks of ``G``) go
     on alone until they meet it or reach the deepest level.
+
+    Each level: :func:`_corner_values`, the cell bounds (:func:`_cell_lower_bound`,
+    :func:`_cell_upper_bounds`), the decided cells recorded, :func:`_settle_undecided`,
+    then :func:`_children`.
     """
     var = data.var
     V = len(var.pair)
     xmin, ymin, xmax, ymax = window
+    origin = (xmin, ymin)
     h0 = max(xmax - xmin, ymax - ymin) / FIRST_CELLS
     nx = max(1, math.ceil((xmax - xmin) / h0 - 1e-9))
     ny = max(1, math.ceil((ymax - ymin) / h0 - 1e-9))
@@ -444,199 +679,53 @@ def _quadtree(
     # Below this size the first-order (Lipschitz) error alone is at most tau.
     h_min = tau / (4.0 * float(K.max(initial=2.0)))
     max_level = min(MAX_LEVEL, max(0, math.ceil(math.log2(max(h0 / h_min, 1.0)))))
-
-    gx, gy = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
-    cell_v = np.repeat(np.arange(V), nx * ny)
-    cell_x = np.tile(gx.ravel(), V)
-    cell_y = np.tile(gy.ravel(), V)
-    cs_cell = np.repeat(np.arange(len(cell_v)), len(segs))
-    cs_seg = np.tile(segs, len(cell_v))
-
-    forb: list[IntArray] = []
-    allow: list[IntArray] = []
-    kink_fv: list[IntArray] = []
-    kink_fr: list[FloatArray] = []
-    finals: list[_Final] = []
-    band = np.zeros((0, 3), np.intp)
-    band_values = np.zeros((0, 4))
-    band_error = np.zeros(V)
-    kink = np.zeros((0, 3), np.intp)
-    band_level = -1
-    worst = 0.0
+    cells = _first_cells(V, nx, ny, segs)
+    tree = _Tree(band_error=np.zeros(V))
     level = 0
     for level in range(max_level + 1):
-        n_cells = len(cell_v)
+        n_cells = len(cells.v)
         if n_cells == 0:
             break
         h = h0 / 2**level
-        in_kink = band_level >= 0
-        # Every (variant, segment, corner) once.
-        vx = (cell_x[cs_cell, None] + _CORNERS[None, :, 0]).ravel()
-        vy = (cell_y[cs_cell, None] + _CORNERS[None, :, 1]).ravel()
-        cv = np.repeat(cell_v[cs_cell], 4)
-        uniq, inverse = _unique_rows(np.stack([cv, np.repeat(cs_seg, 4), vx, vy], axis=1))
-        D2u, cfgu = data.squared_clearance(
-            uniq[:, 0], uniq[:, 1], xmin + uniq[:, 2] * h, ymin + uniq[:, 3] * h
-        )
-        D2 = D2u[inverse]  # (n_cs * 4,)
-        # One value per grid vertex, the least over every segment evaluated there, with
-        # its configuration. A segment below d2 at a vertex is active in every cell around
-        # it, so neighbours agree wherever it matters; a value below a cell's own is still
-        # a valid corner value for its lower bound, and any configuration an upper bound.
-        vuniq, vinv = _unique_rows(np.stack([cv, vx, vy], axis=1))
-        vmin = np.full(len(vuniq), np.inf)
-        np.minimum.at(vmin, vinv, D2)
-        varg = np.zeros(len(vuniq), np.intp)
-        at_min = np.flatnonzero(D2 <= vmin[vinv])
-        varg[vinv[at_min]] = inverse[at_min]
-        first = np.zeros(n_cells, np.intp)
-        first[cs_cell[::-1]] = np.arange(len(cs_cell))[::-1]
-        corner_vertex = vinv.reshape(-1, 4)[first]  # (n_cells, 4)
-        H = vmin[corner_vertex]
-        corner_eval = varg[corner_vertex]  # index into uniq
-        kap = var.kappa[cell_v]
+        in_kink = tree.band_level >= 0
+        corners = _corner_values(data, cells, h, origin)
+        H = corners.H
+        kap = var.kappa[cells.v]
         cell_lb = _cell_lower_bound(H, kap, np.full(n_cells, h))
-        corner_xy = np.stack(
-            [
-                xmin + (cell_x[:, None] + _CORNERS[None, :, 0]) * h,
-                ymin + (cell_y[:, None] + _CORNERS[None, :, 1]) * h,
-            ],
-            axis=-1,
-        )  # (n_cells, 4, 2)
-        cell_ub = np.full(n_cells, np.inf)
-        Ls, ms = [], []
-        for k in range(4):
-            e = corner_eval[:, k]
-            L, m = data.configuration_map(uniq[e, 0], uniq[e, 1], cfgu[e])
-            f = np.einsum("nij,ncj->nci", L, corner_xy) + m[:, None, :]
-            cell_ub = np.minimum(cell_ub, np.sum(f * f, axis=-1).max(axis=1))
-            Ls.append(L)
-            ms.append(m)
+        cell_ub, Ls, ms = _cell_upper_bounds(data, cells, corners, h, origin)
         forbidden = cell_ub < d2
         allowed = cell_lb >= d2
-        undecided = ~forbidden & ~allowed
         rect = np.stack(
             [
-                xmin + cell_x * h,
-                ymin + cell_y * h,
-                xmin + (cell_x + 1) * h,
-                ymin + (cell_y + 1) * h,
+                xmin + cells.x * h,
+                ymin + cells.y * h,
+                xmin + (cells.x + 1) * h,
+                ymin + (cells.y + 1) * h,
             ],
             axis=1,
         )
-        ids = np.stack([cell_v, np.full(n_cells, level), cell_x, cell_y], axis=1)
         if in_kink:
-            kink_fv.append(cell_v[forbidden])
-            kink_fr.append(rect[forbidden])
+            tree.kink_fv.append(cells.v[forbidden])
+            tree.kink_fr.append(rect[forbidden])
         else:
-            forb.append(ids[forbidden])
-            allow.append(ids[allowed])
+            ids = np.stack([cells.v, np.full(n_cells, level), cells.x, cells.y], axis=1)
+            tree.forb.append(ids[forbidden])
+            tree.allow.append(ids[allowed])
         split = np.zeros(n_cells, bool)
-        und = np.flatnonzero(undecided)
+        und = np.flatnonzero(~forbidden & ~allowed)
         last = level == max_level
         # The criterion needs kappa h^2 / 2 <= tau d: no use trying before.
         if len(und) and (last or in_kink or 0.5 * float(var.kappa.min()) * h * h <= tau * d):
-            err, lower, upper = _second_order(
-                H[und], [L[und] for L in Ls], [m[und] for m in ms], rect[und], kap[und], h
-            )
-            kap_u = kap[und]
-            total = err + 0.5 * kap_u * h * h
-            passes = total <= tau * d
-            if not in_kink:
-                if passes.mean() >= PASS_FRACTION or last:
-                    band_level = level
-                    good, bad = und[passes], und[~passes]
-                    band = np.stack([cell_v[good], cell_x[good], cell_y[good]], axis=1)
-                    band_values = H[good]
-                    np.maximum.at(band_error, cell_v[good], err[passes])
-                    if len(good):
-                        worst = max(worst, float(total[passes].max()) / d)
-                    kink = np.stack([cell_v[bad], cell_x[bad], cell_y[bad]], axis=1)
-                    if last and len(bad):
-                        sel = ~passes
-                        finals.append(
-                            _Final(
-                                cell_v[bad], rect[bad], lower[sel], upper[sel], np.full(len(bad), h)
-                            )
-                        )
-                        worst = max(worst, float(total[sel].max()) / d)
-                    elif len(bad):
-                        split[bad] = True
-                else:
-                    split[und] = True
-            else:
-                final = passes | last
-                if final.any():
-                    f_idx = und[final]
-                    finals.append(
-                        _Final(
-                            cell_v[f_idx],
-                            rect[f_idx],
-                            lower[final],
-                            upper[final],
-                            np.full(len(f_idx), h),
-                        )
-                    )
-                    worst = max(worst, float(total[final].max()) / d)
-                split[und[~final]] = True
+            bounds = (Ls, ms, rect, kap)
+            split[_settle_undecided(tree, cells, und, H, bounds, h, d, tau, level, last)] = True
         elif len(und):
             split[und] = True
         if not split.any():
             break
-        # Children keep the segments that may bring the clearance below d in the cell.
-        sp_cs = np.flatnonzero(split[cs_cell])
-        lb_cs = _cell_lower_bound(
-            D2.reshape(-1, 4)[sp_cs], var.kappa[cell_v[cs_cell[sp_cs]]], np.full(len(sp_cs), h)
+        cells = _children(
+            tree, cells, split, corners.D2, var.kappa, h, d2, level, tree.band_level < 0
         )
-        par_cs = sp_cs[lb_cs < d2]
-        new_id = np.full(n_cells, -1, np.intp)
-        parents = np.flatnonzero(split)
-        new_id[parents] = np.arange(len(parents))
-        cell_v = np.repeat(cell_v[parents], 4)
-        cell_x = (2 * cell_x[parents, None] + _CORNERS[None, :, 0]).ravel()
-        cell_y = (2 * cell_y[parents, None] + _CORNERS[None, :, 1]).ravel()
-        cs_cell = (4 * new_id[cs_cell[par_cs], None] + np.arange(4)[None]).ravel()
-        cs_seg = np.repeat(cs_seg[par_cs], 4)
-        has = np.zeros(len(cell_v), bool)
-        has[cs_cell] = True
-        if not has.all():  # children without a segment left are allowed
-            if band_level < 0:
-                allow.append(
-                    np.stack(
-                        [
-                            cell_v[~has],
-                            np.full(int((~has).sum()), level + 1),
-                            cell_x[~has],
-                            cell_y[~has],
-                        ],
-                        axis=1,
-                    )
-                )
-            remap = np.full(len(cell_v), -1, np.intp)
-            remap[has] = np.arange(int(has.sum()))
-            cs_cell = remap[cs_cell]
-            cell_v, cell_x, cell_y = cell_v[has], cell_x[has], cell_y[has]
-    if band_level < 0:
-        band_level = level
-
-    def cat(parts: list[IntArray], width: int) -> IntArray:
-        return np.concatenate(parts) if parts else np.zeros((0, width), np.intp)
-
-    return _Leaves(
-        band_level,
-        cat(forb, 4),
-        cat(allow, 4),
-        band,
-        band_values,
-        band_error,
-        kink,
-        (
-            np.concatenate(kink_fv) if kink_fv else np.zeros(0, np.intp),
-            np.concatenate(kink_fr) if kink_fr else np.zeros((0, 4)),
-        ),
-        _cat_final(finals),
-        worst,
-    )
+    return tree.leaves(level)
 
 
 def _second_order(
