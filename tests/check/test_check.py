@@ -13,6 +13,7 @@ from scipy.spatial.transform import Rotation
 
 from hexdesign.check import CheckItem, Verdict, check_design, check_designs, verdicts_to_table
 from hexdesign.model.problem import Leg, Problem, Trajectory
+from hexdesign.model.validation import trusted
 
 ANGLES = (0.0, 60.0, 120.0, 180.0, 240.0, 300.0)
 
@@ -360,14 +361,16 @@ def random_case(draw: st.DrawFn) -> tuple[Problem, float, float]:
     legs = []
     for _ in range(n_legs):
         rho_min = draw(st.floats(5.0, 60.0))
-        legs.append(
-            Leg(
+        # A stroke of 0 (rho_max = rho_min) is not a valid problem (a file refuses it,
+        # and so does Leg): built unchecked, as the check should still judge it.
+        with trusted():
+            leg = Leg(
                 alpha=draw(angle),
                 beta=draw(angle),
                 rho_min=rho_min,
                 rho_max=rho_min + draw(st.floats(0.0, 40.0)),
             )
-        )
+        legs.append(leg)
     m1 = (draw(coordinate), draw(coordinate), draw(height))
     if draw(st.booleans()):
         m2 = (draw(coordinate), draw(coordinate), draw(height))

@@ -314,7 +314,10 @@ def test_classification_changes_only_where_the_margin_is_small(seed):
 
 
 def test_margin_without_segments_is_infinite():
-    problem = Problem(legs=_legs([(0, 0)]), trajectories=())
+    from hexdesign.model.validation import trusted
+
+    with trusted():  # no trajectory: not a valid problem, built unchecked for the edge case
+        problem = Problem(legs=_legs([(0, 0)]), trajectories=())
     margin = length_margin(problem, [1.0, 2.0], [3.0, 4.0])
     assert margin.shape == (2, 1) and np.all(np.isinf(margin))
     per_leg, common = length_valid(problem, [1.0, 2.0], [3.0, 4.0])
