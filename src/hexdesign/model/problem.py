@@ -23,6 +23,7 @@ from typing import Any, Literal
 
 from hexdesign.model.errors import ProblemError
 from hexdesign.model.validation import (
+    MAX_MAGNITUDE,
     Invalid,
     describe,
     format_number,
@@ -67,6 +68,12 @@ def _num(obj: object, name: str, *, length: bool = False) -> None:
 
 
 def _vector(where: str, value: Any, size: int, what: str) -> tuple[float, ...]:
+    if (
+        type(value) is tuple
+        and len(value) == size
+        and all(type(c) is float and -MAX_MAGNITUDE <= c <= MAX_MAGNITUDE for c in value)
+    ):
+        return value  # the common case, already right (NaN and inf fail the comparison)
     if isinstance(value, (str, bytes)) or not isinstance(value, Sequence):
         raise _refuse(where, f"expected a list of {size} {what}, got {describe(value)}")
     if len(value) != size:
