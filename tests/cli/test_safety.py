@@ -198,3 +198,25 @@ def test_sexagesimal_is_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
     bad = Path(__file__).parents[1] / "bad" / "sexagesimal_alpha.yaml"
     assert main(["region", str(bad)]) == 2
     assert f"{bad}:3:13: legs[0].alpha: expected a number" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("redirect", ["pipe", "file"])
+def test_geojson_to_dev_stdout(base: Path, tmp_path: Path, redirect: str) -> None:
+    import subprocess
+    import sys
+
+    argv = [sys.executable, "-m", "hexdesign", "region", str(base), "--geojson", "/dev/stdout"]
+    if redirect == "pipe":
+        out = subprocess.run(argv, capture_output=True, text=True, timeout=300, check=False)
+        assert out.returncode == 0, out.stderr
+        text = out.stdout
+    else:
+        target = tmp_path / "all.txt"
+        with open(target, "w") as fh:
+            res = subprocess.run(
+                argv, stdout=fh, stderr=subprocess.PIPE, text=True, timeout=300, check=False
+            )
+        assert res.returncode == 0, res.stderr
+        text = target.read_text()
+    assert text.startswith('{"type": "FeatureCollection"')
+    assert "whole robot: area" in text  # the summary follows in the same stream

@@ -6,8 +6,9 @@ The rules (``docs/files.md``):
   folder, renamed into place: an interrupted run never leaves half a file, and the
   file keeps its name;
 * a symbolic link is *followed*: the file it points to is replaced, the link stays;
-* a device, a FIFO or a socket (``/dev/stdout``, ``/dev/null``, a named pipe) is
-  *written through*, as a shell's ``>`` does: it is never replaced by a file;
+* a device, a FIFO or a socket (``/dev/null``, a named pipe), and any name under
+  ``/dev`` or ``/proc`` (``/dev/stdout`` redirected to a file) is *written through*,
+  as a shell's ``>`` does: it is never replaced by a file;
 * a directory, a missing parent or a parent that is a file is refused, and every
   error names the path the caller gave, never a temporary name;
 * a folder of outputs (:func:`write_directory`) is built in a temporary sibling and
@@ -18,8 +19,10 @@ The rules (``docs/files.md``):
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import stat
+import sys
 import tempfile
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -77,9 +80,9 @@ def check_output_file(path: str | os.PathLike[str]) -> None:
     shown = os.fspath(path)
     if shown == "":
         raise OutputError("cannot write '': expected a file name")
-    target = Path(os.path.realpath(shown))
     try:
-        info = os.stat(target)
+        # os.stat follows links in the kernel, /proc's magic ones too (/dev/stdout on a pipe).
+        info = os.stat(shown)
     except (FileNotFoundError, NotADirectoryError):
         info = None
     except OSError as exc:
@@ -110,23 +113,63 @@ def write_atomic(path: str | os.PathLike[str], data: str | bytes) -> None:
     """
     shown = os.fspath(path)
     check_output_file(shown)
-    target = Path(os.path.realpath(shown))
     raw = data.encode("utf-8") if isinstance(data, str) else data
     try:
-        info: os.stat_result | None = os.stat(target)
-    except FileNotFoundError:
+        info: os.stat_result | None = os.stat(shown)
+    except (FileNotFoundError, NotADirectoryError):
         info = None
     try:
-        if info is not None and not stat.S_ISREG(info.st_mode):
-            # Devices and FIFOs are written through, as a shell's ">" does.
-            with open(target, "wb") as fh:
+        if info is not None and (not stat.S_ISREG(info.st_mode) or _system_path(shown)):
+            # Devices, FIFOs and pipes are written through, as a shell's ">" does; so is
+            # what /dev/stdout or /proc/self/fd/N names (the file a shell opened for us).
+            own = _own_descriptor(shown)
+            if own is not None:
+                _write_descriptor(own, raw)
+                return
+            with open(shown, "wb") as fh:
                 fh.write(raw)
             return
-        _replace(target, raw, info)
+        _replace(Path(os.path.realpath(shown)), raw, info)
     except OutputError:
         raise
     except OSError as exc:
         raise OutputError(f"cannot write {shown}: {exc.strerror or exc}") from None
+
+
+_OWN = re.compile(r"^/(?:dev/fd|proc/self/fd|proc/thread-self/fd)/(\d+)$")
+_STD = {"/dev/stdout": 1, "/dev/stderr": 2}
+
+
+def _own_descriptor(shown: str) -> int | None:
+    """The descriptor of this process that ``shown`` names (``/dev/stdout``: 1), if any.
+
+    Written through that descriptor, at its offset, the output lands where the
+    shell's redirection points, in order with what the program prints; reopening
+    the name would start a second offset at 0 in a redirected file.
+    """
+    path = os.path.abspath(shown)
+    if path in _STD:
+        return _STD[path]
+    match = _OWN.match(path)
+    return int(match[1]) if match else None
+
+
+def _write_descriptor(fd: int, raw: bytes) -> None:
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            if stream is not None and stream.fileno() == fd:
+                stream.flush()
+        except (OSError, ValueError, AttributeError):  # no real descriptor (captured)
+            pass
+    view = memoryview(raw)
+    while view:
+        view = view[os.write(fd, view) :]
+
+
+def _system_path(shown: str) -> bool:
+    """A name under /dev or /proc (or a link into them): written through, never replaced."""
+    real = os.path.realpath(shown)
+    return any(p.startswith(("/dev/", "/proc/")) for p in (os.path.abspath(shown), real))
 
 
 def _replace(target: Path, raw: bytes, info: os.stat_result | None) -> None:
