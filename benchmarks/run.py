@@ -124,7 +124,6 @@ def _bruteforce(problem: Any, regions: Any, grid: int, max_repeats: int) -> dict
 
 def run_case(case: Case, args: argparse.Namespace) -> dict[str, Any]:
     """Measure one case; see the module docstring."""
-    from hexdesign.regions import allowable_region
 
     res: dict[str, Any] = {
         "id": case.id,
@@ -159,7 +158,7 @@ def run_case(case: Case, args: argparse.Namespace) -> dict[str, Any]:
         repeats = min(repeats, max(3, int(args.case_budget / max(warm, 1e-9))))
     res["status"] = "ok"
     res["warmup_s"] = warm
-    res["time_s"] = time_calls(lambda: allowable_region(problem), repeats, warmup=False)
+    res["time_s"] = time_calls(lambda: case.compute(problem), repeats, warmup=False)
     res["region"] = _region_info(regions)
     median = res["time_s"]["median"]
     if args.bruteforce and (not args.quick or case.n <= 100):

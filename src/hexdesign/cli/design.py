@@ -22,6 +22,7 @@ from hexdesign.cli.common import (
     EXIT_INVALID,
     EXIT_OK,
     TOLERANCE_HELP,
+    check_outputs,
     load_problem_arg,
     progress_bar,
     tolerance_arg,
@@ -60,6 +61,7 @@ def _cmd_design(args: argparse.Namespace) -> int:
 
     from hexdesign.design.choice import best_design
 
+    check_outputs(inputs=[args.problem])
     problem = load_problem_arg(args.problem)
     with progress_bar(not args.json) as progress, warnings.catch_warnings():
         # The failure is reported below, on stderr and in the exit code.
