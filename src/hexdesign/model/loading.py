@@ -43,6 +43,7 @@ from pydantic import (
     BaseModel,
     BeforeValidator,
     ConfigDict,
+    Field,
     ValidationError,
     ValidationInfo,
     field_validator,
@@ -60,6 +61,7 @@ from hexdesign.model.problem import (
     Problem,
     Trajectory,
     Window,
+    Workspace,
 )
 
 __all__ = [
@@ -219,6 +221,48 @@ def _increasing(value: list[float]) -> list[float]:
     return value
 
 
+def _ordered(value: list[float]) -> list[float]:
+    lo, hi = value
+    if not lo <= hi:
+        raise _fail(
+            f"expected [lo, hi] with lo <= hi, got [{_format_number(lo)}, {_format_number(hi)}]"
+        )
+    return value
+
+
+def _orientations(value: object) -> object:
+    """One triple (constant orientation) or a list of triples (one per path point).
+
+    Returns ``[[psi, theta, phi]]`` for a triple and ``[[...], [...], ...]`` plus a
+    marker for a list, as ``{"one": triple}`` or ``{"many": list}``.
+    """
+    if not isinstance(value, (list, tuple)):
+        raise _fail(
+            "expected a list of 3 angles [psi, theta, phi], got"
+            f" {_describe(value)} (or give one such list per path point)"
+        )
+    if value and all(isinstance(v, (list, tuple)) for v in value):
+        out = []
+        for i, item in enumerate(value):
+            if len(item) != 3:
+                raise _fail(f"point {i}: expected 3 angles [psi, theta, phi], got {len(item)}")
+            out.append([_indexed_number(x, f"point {i}: ") for x in item])
+        return {"many": out}
+    if len(value) != 3:
+        raise _fail(
+            f"expected 3 angles [psi, theta, phi], got {len(value)}"
+            " (or give one such list per path point)"
+        )
+    return {"one": [_indexed_number(x, "") for x in value]}
+
+
+def _indexed_number(value: object, prefix: str) -> float:
+    try:
+        return _number(value)
+    except PydanticCustomError as exc:
+        raise _fail(prefix + str((exc.context or {}).get("message", exc))) from None
+
+
 def _non_empty(what: str) -> Callable[[list[Any]], list[Any]]:
     def check(value: list[Any]) -> list[Any]:
         if not value:
@@ -274,6 +318,9 @@ _Direction = Annotated[
 ]
 _Range = Annotated[
     list[_Number], BeforeValidator(_list_of(2, "numbers [lo, hi]")), AfterValidator(_increasing)
+]
+_Span = Annotated[
+    list[_Number], BeforeValidator(_list_of(2, "numbers [lo, hi]")), AfterValidator(_ordered)
 ]
 
 
@@ -338,8 +385,59 @@ class _LegSchema(_Schema):
 
 class _TrajectorySchema(_Schema):
     name: _Text = ""
-    orientation: _Angles = [0.0, 0.0, 0.0]
+    orientation: Annotated[Any, BeforeValidator(_orientations)] = {"one": [0.0, 0.0, 0.0]}
     path: Annotated[list[_Point], AfterValidator(_non_empty("point"))]
+
+    @model_validator(mode="after")
+    def _one_orientation_per_point(self) -> _TrajectorySchema:
+        many = self.orientation.get("many")
+        if many is not None and len(many) != len(self.path):
+            raise PydanticCustomError(
+                "hexdesign_at",
+                "{message}",
+                {
+                    "message": f"expected one orientation per path point ({len(self.path)}),"
+                    f" got {len(many)}",
+                    "at": "orientation",
+                },
+            )
+        return self
+
+
+class _AxesSchema(_Schema):
+    x: _Span = [0.0, 0.0]
+    y: _Span = [0.0, 0.0]
+    z: _Span = [0.0, 0.0]
+
+
+def _rotation_span(value: _AxesSchema) -> _AxesSchema:
+    for axis in ("x", "y", "z"):
+        lo, hi = getattr(value, axis)
+        if hi - lo > 360:
+            raise _fail(f"{axis}: expected a range of at most 360 degrees, got {hi - lo:g}")
+    return value
+
+
+class _WorkspaceSchema(_Schema):
+    name: _Text = ""
+    centre: _Point
+    orientation: _Angles = [0.0, 0.0, 0.0]
+    translation: _AxesSchema = _AxesSchema()
+    rotation: Annotated[_AxesSchema, AfterValidator(_rotation_span)] = _AxesSchema()
+    pivot: _Point = [0.0, 0.0, 0.0]
+
+
+def _trajectories(value: list[Any] | None, info: ValidationInfo) -> list[Any]:
+    workspaces = (info.context or {}).get("workspaces")
+    if value is None:  # absent
+        if workspaces:
+            return []
+        raise PydanticCustomError("missing", "Field required")
+    if not value and not workspaces:
+        raise _fail(
+            "expected at least one trajectory, got an empty list (or give 'workspaces')"
+        )
+    return value
 
 
 class _InterferenceSchema(_Schema):
@@ -355,10 +453,13 @@ class _ProblemSchema(_Schema):
     name: _Text = ""
     euler: Annotated[str, BeforeValidator(_text), AfterValidator(_euler)] = "ZXZ"
     legs: Annotated[list[_LegSchema], AfterValidator(_non_empty("leg"))]
-    trajectories: Annotated[list[_TrajectorySchema], AfterValidator(_non_empty("trajectory"))]
+    trajectories: Annotated[list[_TrajectorySchema] | None, AfterValidator(_trajectories)] = Field(
+        default=None, validate_default=True
+    )
     joints: _JointsSchema | None = None
     interference: Annotated[_InterferenceSchema | None, BeforeValidator(_interference)] = None
     window: _WindowSchema | None = None
+    workspaces: list[_WorkspaceSchema] = []
 
 
 def _model_at(loc: Loc) -> type[BaseModel] | None:
@@ -421,7 +522,7 @@ def _message(error: Mapping[str, Any]) -> str:
     kind = error["type"]
     loc: Loc = tuple(error["loc"])
     got = _describe(error.get("input"))
-    if kind == "hexdesign":
+    if kind in ("hexdesign", "hexdesign_at"):
         return str(error["ctx"]["message"])
     if kind == "missing":
         return f"missing required key {loc[-1]!r}"
@@ -444,6 +545,8 @@ def _raise_validation(exc: ValidationError, *, source: str, root: yaml.Node | No
     candidates: list[tuple[bool, float, float, int, ProblemError]] = []
     for index, error in enumerate(exc.errors()):
         loc: Loc = tuple(error["loc"])
+        if error["type"] == "hexdesign_at":  # a model's check about one of its keys
+            loc = (*loc, error["ctx"]["at"])
         where, at, key = loc, loc, error["type"] == "extra_forbidden"
         if error["type"] == "invalid_key":
             # loc ends with the key, sometimes as a string: the input is the key itself
@@ -504,14 +607,8 @@ def _build(schema: _ProblemSchema, source: str) -> Problem:
                 ),
             )
         )
-    trajectories = tuple(
-        Trajectory(
-            path=tuple(_vec3(p) for p in t.path),
-            orientation=_vec3(t.orientation),
-            name=t.name,
-        )
-        for t in schema.trajectories
-    )
+    trajectories = tuple(_trajectory(t) for t in schema.trajectories or ())
+    workspaces = tuple(_workspace(w) for w in schema.workspaces)
     interference = None
     if schema.interference is not None:
         interference = Interference(link_diameter=schema.interference.link_diameter)
@@ -527,6 +624,33 @@ def _build(schema: _ProblemSchema, source: str) -> Problem:
         window=window,
         name=schema.name,
         source=source,
+        workspaces=workspaces,
+    )
+
+
+def _trajectory(t: _TrajectorySchema) -> Trajectory:
+    path = tuple(_vec3(p) for p in t.path)
+    many = t.orientation.get("many")
+    if many is None:
+        return Trajectory(path=path, orientation=_vec3(t.orientation["one"]), name=t.name)
+    turns = tuple(_vec3(o) for o in many)
+    return Trajectory(path=path, orientation=turns[0], name=t.name, turns=turns)
+
+
+def _axes(
+    axes: _AxesSchema,
+) -> tuple[tuple[float, float], tuple[float, float], tuple[float, float]]:
+    return (_pair(axes.x), _pair(axes.y), _pair(axes.z))
+
+
+def _workspace(w: _WorkspaceSchema) -> Workspace:
+    return Workspace(
+        centre=_vec3(w.centre),
+        translation=_axes(w.translation),
+        rotation=_axes(w.rotation),
+        orientation=_vec3(w.orientation),
+        pivot=_vec3(w.pivot),
+        name=w.name,
     )
 
 
@@ -546,7 +670,9 @@ def _validate(data: object, *, source: str, root: yaml.Node | None) -> Problem:
             column=column,
         )
     try:
-        schema = _ProblemSchema.model_validate(data)
+        given = data.get("workspaces")
+        context = {"workspaces": isinstance(given, (list, tuple)) and len(given) > 0}
+        schema = _ProblemSchema.model_validate(data, context=context)
     except ValidationError as exc:
         _raise_validation(exc, source=source, root=root)
         raise  # pragma: no cover - _raise_validation always raises
@@ -950,6 +1076,21 @@ def _joint_to_dict(limit: JointLimit) -> dict[str, Any]:
     return out
 
 
+def _workspace_to_dict(w: Workspace) -> dict[str, Any]:
+    out: dict[str, Any] = {"name": w.name} if w.name else {}
+    out["centre"] = [float(c) for c in w.centre]
+    out["orientation"] = [float(a) for a in w.orientation]
+    axes = ("x", "y", "z")
+    out["translation"] = {
+        a: [float(lo), float(hi)] for a, (lo, hi) in zip(axes, w.translation, strict=False)
+    }
+    out["rotation"] = {
+        a: [float(lo), float(hi)] for a, (lo, hi) in zip(axes, w.rotation, strict=False)
+    }
+    out["pivot"] = [float(c) for c in w.pivot]
+    return out
+
+
 def problem_to_dict(problem: Problem) -> dict[str, Any]:
     """The normalised mapping of a problem: plain dicts, lists, floats and strings.
 
@@ -993,10 +1134,15 @@ def problem_to_dict(problem: Problem) -> dict[str, Any]:
         item: dict[str, Any] = {}
         if trajectory.name:
             item["name"] = trajectory.name
-        item["orientation"] = [float(a) for a in trajectory.orientation]
+        if trajectory.turns:
+            item["orientation"] = [[float(a) for a in o] for o in trajectory.turns]
+        else:
+            item["orientation"] = [float(a) for a in trajectory.orientation]
         item["path"] = [[float(c) for c in point] for point in trajectory.path]
         trajectories.append(item)
     out["trajectories"] = trajectories
+    if problem.workspaces:
+        out["workspaces"] = [_workspace_to_dict(w) for w in problem.workspaces]
     if joints.base is not None or joints.platform is not None:
         out["joints"] = {
             key: _joint_to_dict(limit)

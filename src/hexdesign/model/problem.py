@@ -26,6 +26,7 @@ __all__ = [
     "Problem",
     "Trajectory",
     "Window",
+    "Workspace",
 ]
 
 Vec3 = tuple[float, float, float]
@@ -80,10 +81,56 @@ class Leg:
 
 @dataclass(frozen=True)
 class Trajectory:
-    """A polyline of platform-centre positions at one constant orientation (degrees)."""
+    """A polyline of platform-centre positions and the platform's orientation (degrees).
+
+    ``orientation`` is the orientation at the first point. ``turns``, when not
+    empty, holds one orientation per path point (``turns[0] == orientation``):
+    between two points the centre moves linearly and the orientation follows the
+    shortest rotation between theirs (slerp), with the same parameter lambda.
+    Empty ``turns`` means the paper's constant orientation.
+    """
 
     path: tuple[Vec3, ...]
     orientation: Vec3 = (0.0, 0.0, 0.0)
+    name: str = ""
+    turns: tuple[Vec3, ...] = ()
+
+    @property
+    def orientations(self) -> tuple[Vec3, ...]:
+        """The orientation at every path point (``orientation`` repeated when constant)."""
+        return self.turns if self.turns else (self.orientation,) * len(self.path)
+
+    @property
+    def reorients(self) -> bool:
+        """Whether two consecutive points have different orientation angles."""
+        return any(o != self.turns[0] for o in self.turns[1:])
+
+
+@dataclass(frozen=True)
+class Workspace:
+    """A box of poses that must all be reachable (see ``docs/problem-format.md``).
+
+    A pose is a translation ``t`` (base frame, each axis in ``translation``) and
+    angles ``(u, v, w)`` in degrees (each in ``rotation``): the orientation is
+    ``R = R_n Rx(u) Ry(v) Rz(w)`` with ``R_n`` the nominal ``orientation`` (the
+    problem's Euler convention), and the platform centre is
+    ``C = centre + t + R_n q - R q`` with ``q`` the ``pivot`` (platform frame,
+    from the platform centre). Every combination counts.
+    """
+
+    centre: Vec3
+    translation: tuple[tuple[float, float], tuple[float, float], tuple[float, float]] = (
+        (0.0, 0.0),
+        (0.0, 0.0),
+        (0.0, 0.0),
+    )
+    rotation: tuple[tuple[float, float], tuple[float, float], tuple[float, float]] = (
+        (0.0, 0.0),
+        (0.0, 0.0),
+        (0.0, 0.0),
+    )
+    orientation: Vec3 = (0.0, 0.0, 0.0)
+    pivot: Vec3 = (0.0, 0.0, 0.0)
     name: str = ""
 
 
@@ -130,3 +177,9 @@ class Problem:
     window: Window | None = None
     name: str = ""
     source: str = "<mapping>"
+    workspaces: tuple[Workspace, ...] = ()
+
+    @property
+    def turns(self) -> bool:
+        """Whether a required motion turns the platform: a workspace, or a reorienting path."""
+        return bool(self.workspaces) or any(t.reorients for t in self.trajectories)
