@@ -5,11 +5,14 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 from hexdesign.model.errors import ProblemError
 from hexdesign.model.loading import load_problem, parse_problem, problem_to_dict
 from hexdesign.model.problem import Trajectory, Workspace
+
+from . import bruteforce as bf
 
 LEGS = [{"alpha": a, "beta": a + 40, "rho_min": 30, "rho_max": 45} for a in range(0, 360, 60)]
 
@@ -154,3 +157,14 @@ def test_file_errors_name_line_and_column(tmp_path: Path) -> None:
         load_problem(path)
     assert info.value.line == 10
     assert f"{path}:10:" in str(info.value)
+
+
+def test_the_worked_example_of_the_docs(tmp_path: Path) -> None:
+    doc = (Path(__file__).parents[2] / "docs" / "problem-format.md").read_text(encoding="utf-8")
+    block = doc.split("``` yaml\n", 1)[1].split("```", 1)[0]
+    path = tmp_path / "worked.yaml"
+    path.write_text(block)
+    p = load_problem(path)
+    assert p.turns and len(p.workspaces) == 1 and p.trajectories[0].reorients
+    _, C = bf.workspace_poses(p, p.workspaces[0], np.array([0, 0, 0.05, 10, 0, 0]))
+    assert np.allclose(C[0], [0, 0.191013, 1.816711], atol=1e-6)

@@ -434,9 +434,7 @@ def _trajectories(value: list[Any] | None, info: ValidationInfo) -> list[Any]:
             return []
         raise PydanticCustomError("missing", "Field required")
     if not value and not workspaces:
-        raise _fail(
-            "expected at least one trajectory, got an empty list (or give 'workspaces')"
-        )
+        raise _fail("expected at least one trajectory, got an empty list (or give 'workspaces')")
     return value
 
 
