@@ -10,7 +10,7 @@ True
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -68,6 +68,12 @@ class Regions:
         the guaranteed bounds hold up to rounding, the snap rounding included.
     empty_reason
         Why ``common`` is empty, naming the leg and the trajectory ('' if not empty).
+    gap
+        For problems with motions that turn (workspaces, reorienting paths): the
+        width of the band between the inner and the outer regions (the widest
+        circle in ``outer - inner``, per leg and for the robot, doubled), included
+        in ``error_bound``; 0 otherwise. The plain region is then the outer one
+        (exact at the sample poses). See ``docs/method.md``, "Motions that turn".
     """
 
     problem: Problem
@@ -80,6 +86,7 @@ class Regions:
     common: shapely.Geometry
     empty_reason: str = ""
     leg_reasons: tuple[str, ...] = field(default=())
+    gap: float = 0.0
 
     @property
     def is_empty(self) -> bool:
@@ -206,15 +213,29 @@ def allowable_region(
             f"exceeds the limit of {max_sets} (split the trajectories into several problems, "
             "or raise max_sets)"
         )
+    if problem.turns:
+        return _turning_region(problem, tolerance, bound, window)
     geo = stacked_geometry(problem)
     win = window or problem.window or default_window(problem, geo)
     eps = tolerance * win.size
     ctx = Context(problem, geo, win.bounds, eps, bound)
+    kinds = _kinds(ctx)
+    return _combine(ctx, kinds, tolerance, win)
+
+
+def _kinds(ctx: Context) -> dict[str, KindRegion]:
     kinds: dict[str, KindRegion] = {}
     for name in KINDS:
         module = kind_module(name)
-        if module.applies(problem):
+        if module.applies(ctx.problem):
             kinds[name] = module.compute(ctx)
+    return kinds
+
+
+def _combine(
+    ctx: Context, kinds: dict[str, KindRegion], tolerance: float, win: Window, gap: float = 0.0
+) -> Regions:
+    problem, eps, bound = ctx.problem, ctx.eps, ctx.bound
     n_legs = len(problem.legs)
     scale = overlay.scale_of(win.bounds)
     # Robust overlays (hexdesign.overlay): floating, snap-rounded when GEOS fails.
@@ -228,10 +249,85 @@ def allowable_region(
     # A snapped retry moves boundaries by at most snap_error(scale) per overlay in its
     # chain: the kinds of a leg, then the legs (a kind's common region is no longer).
     chain = overlay.snap_depth(len(kinds)) + overlay.snap_depth(n_legs)
-    error_bound = eps + chain * overlay.snap_error(scale) + _own_displacement(ctx, kinds)
+    error_bound = eps + gap + chain * overlay.snap_error(scale) + _own_displacement(ctx, kinds)
     return Regions(
-        problem, win, tolerance, error_bound, bound, kinds, legs, common, reason, leg_reasons
+        problem, win, tolerance, error_bound, bound, kinds, legs, common, reason, leg_reasons, gap
     )
+
+
+def _merge(a: KindRegion | None, b: KindRegion | None, scale: float) -> KindRegion:
+    """The kind's region over both sets of motions (legs intersected)."""
+    if a is None or b is None:
+        out = a if b is None else b
+        assert out is not None
+        return out
+    legs = tuple(
+        overlay.intersection(x, y, scale=scale) for x, y in zip(a.legs, b.legs, strict=True)
+    )
+    why = tuple(x or y for x, y in zip(a.why_empty, b.why_empty, strict=True))
+    return replace(a, legs=legs, why_empty=why)
+
+
+def _leg_sets(kinds: dict[str, KindRegion], n_legs: int, scale: float) -> list[shapely.Geometry]:
+    return [
+        overlay.intersection_all([k.legs[i] for k in kinds.values()], scale=scale)
+        for i in range(n_legs)
+    ]
+
+
+def _turning_window(problem: Problem) -> Window:
+    """The default window of a problem with turning motions: that of coarse sample poses.
+
+    Fewer poses allow more designs, so the window still holds every allowed one.
+    """
+    from hexdesign.motions import constant_part, sample_geometry
+
+    windows = [default_window(problem, sample_geometry(problem))]
+    constant = constant_part(problem)
+    if constant is not None:
+        windows.append(default_window(constant, stacked_geometry(constant)))
+    lo = np.min([[w.R1[0], w.r1[0]] for w in windows], axis=0)
+    hi = np.max([[w.R1[1], w.r1[1]] for w in windows], axis=0)
+    return Window(R1=(float(lo[0]), float(hi[0])), r1=(float(lo[1]), float(hi[1])))
+
+
+def _turning_region(
+    problem: Problem, tolerance: float, bound: Bound, window: Window | None
+) -> Regions:
+    """:func:`allowable_region` of a problem with workspaces or reorienting paths.
+
+    The constant-orientation motions as today; the turning ones by
+    :func:`hexdesign.motions.turning_kinds` (inner and outer, both, for the gap);
+    the plain region is the outer one.
+    """
+    from hexdesign.motions import band_width, constant_part, sample_geometry, turning_kinds
+
+    win = window or problem.window or _turning_window(problem)
+    eps = tolerance * win.size
+    scale = overlay.scale_of(win.bounds)
+    constant = constant_part(problem)
+    turning = turning_kinds(problem, win.bounds, eps)
+    by_bound: dict[Bound, dict[str, KindRegion]] = {}
+    for b in ("inner", "outer") if bound != "inner" else ("outer", "inner"):
+        own: dict[str, KindRegion] = {}
+        if constant is not None:
+            own = _kinds(Context(constant, stacked_geometry(constant), win.bounds, eps, b))
+        extra = turning.inner if b == "inner" else turning.outer
+        by_bound[b] = {
+            name: _merge(own.get(name), extra.get(name), scale)
+            for name in KINDS
+            if name in own or name in extra
+        }
+    inner, outer = by_bound["inner"], by_bound["outer"]
+    legs_in = _leg_sets(inner, len(problem.legs), scale)
+    legs_out = _leg_sets(outer, len(problem.legs), scale)
+    legs_in.append(overlay.intersection_all(legs_in, scale=scale))
+    legs_out.append(overlay.intersection_all(legs_out, scale=scale))
+    gap = max(band_width(a, b, scale=scale) for a, b in zip(legs_out, legs_in, strict=True))
+    chosen: Bound = "inner" if bound == "inner" else "outer"
+    ctx = Context(problem, sample_geometry(problem), win.bounds, eps, chosen)
+    regions = _combine(ctx, by_bound[chosen], tolerance, win, gap)
+    return replace(regions, bound=bound)
 
 
 def _own_displacement(ctx: Context, kinds: dict[str, KindRegion]) -> float:

@@ -1,0 +1,29 @@
+"""Motions that turn: workspaces (boxes of poses) and reorienting paths.
+
+:mod:`~hexdesign.motions.poses` samples them and bounds what lies between the
+samples; :mod:`~hexdesign.motions.sets` turns the samples into inner and outer
+planar sets with today's exact machinery; :mod:`~hexdesign.motions.build`
+assembles the kinds. See ``docs/method.md``, "Motions that turn".
+"""
+
+from hexdesign.motions.build import (
+    MAX_NODES,
+    TurningKinds,
+    band_width,
+    sample_geometry,
+    turning_kinds,
+)
+from hexdesign.motions.poses import Grid, Motion, constant_part, sample_problem, turning_motions
+
+__all__ = [
+    "MAX_NODES",
+    "Grid",
+    "Motion",
+    "TurningKinds",
+    "band_width",
+    "constant_part",
+    "sample_geometry",
+    "sample_problem",
+    "turning_kinds",
+    "turning_motions",
+]
