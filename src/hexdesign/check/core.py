@@ -144,6 +144,18 @@ class CheckItem:
     failing
         The closed ``lambda`` intervals, sorted and disjoint, where the constraint is
         broken (the closure of the failing set); empty when ``ok``.
+    motion
+        For a motion that turns (a workspace, a reorienting segment): its label,
+        ``"workspaces[0] ('tilt')"``; '' otherwise (``trajectory`` is then ``-1 - k``
+        for workspace ``k``).
+    pose
+        For a motion that turns: the pose of ``value``, ``(t_x, t_y, t_z, u, v, w)``
+        (translation, angles in degrees) for a workspace, ``(lambda,)`` for a segment;
+        for a failing item the witness, a pose where the constraint is broken.
+    certain
+        False when the verification could not decide within its tolerance
+        (:data:`hexdesign.check.motions.TOLERANCE`): the item is then within that
+        tolerance of its limit, counted as not ok, and ``margin`` is a lower bound.
     """
 
     kind: str
@@ -159,11 +171,14 @@ class CheckItem:
     margin: float
     where: Where
     failing: tuple[tuple[float, float], ...] = ()
+    motion: str = ""
+    pose: tuple[float, ...] = ()
+    certain: bool = True
 
     @property
     def ok(self) -> bool:
         """Whether the constraint holds all along the segment (``margin >= 0``)."""
-        return self.margin >= 0.0
+        return self.margin >= 0.0 and self.certain
 
     def label(self) -> str:
         """Which legs and segment, for example ``"leg 3, trajectory 'T0' segment 1"``."""
@@ -171,6 +186,8 @@ class CheckItem:
             legs = f"leg {self.legs[0]}"
         else:
             legs = "legs " + " and ".join(str(leg) for leg in self.legs)
+        if self.motion:
+            return f"{legs}, {self.motion}"
         name = repr(self.trajectory_name) if self.trajectory_name else str(self.trajectory)
         return f"{legs}, trajectory {name} segment {self.segment}"
 
@@ -181,6 +198,17 @@ class CheckItem:
             f"{self.label()}: {self.quantity} {self.value:.6g} {relation} "
             f"{self.constraint} {self.limit:.6g}"
         )
+        if self.motion:
+            if len(self.pose) == 6:
+                t, a = self.pose[:3], self.pose[3:]
+                text += " at t = ({:.6g}, {:.6g}, {:.6g}), (u, v, w) = ({:.6g}, {:.6g}, {:.6g}) deg".format(
+                    *t, *a
+                )
+            elif self.pose:
+                text += f" at lambda = {self.pose[0]:.6g}"
+            if not self.certain:
+                text += " (undecided: within the check's tolerance of the limit)"
+            return text
         if self.failing:
             intervals = " and ".join(f"[{lo:.6g}, {hi:.6g}]" for lo, hi in self.failing)
             text += f" for lambda in {intervals}"
@@ -203,6 +231,9 @@ class CheckItem:
             "ok": self.ok,
             "where": {"lambda": self.where.lam, "point": list(self.where.point)},
             "failing": [list(interval) for interval in self.failing],
+            "motion": self.motion,
+            "pose": list(self.pose),
+            "certain": self.certain,
         }
 
 
@@ -237,6 +268,11 @@ class Verdict:
 
     def __bool__(self) -> bool:
         return self.valid
+
+    @property
+    def undecided(self) -> bool:
+        """Whether some item could not be decided (near a limit, see :attr:`CheckItem.certain`)."""
+        return any(not item.certain for item in self.items)
 
     @property
     def margin(self) -> float:

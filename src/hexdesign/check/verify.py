@@ -81,6 +81,10 @@ def check_designs(
     pairs = as_designs(designs)
     if len(pairs) == 0:
         return []
+    if problem.turns:  # workspaces or reorienting paths: certified branch and bound
+        from hexdesign.check.motions import check_turning
+
+        return check_turning(problem, pairs, chosen, lambda p, d, k: check_designs(p, d, kinds=k))
     table = segment_table(problem)
     per_chunk = max(1, CHUNK_ELEMENTS // max(1, table.n_segments * table.n_legs))
     verdicts: list[Verdict] = []
