@@ -174,9 +174,18 @@ class Poses:
 
 
 def poses(problem: Problem, *, samples: int = DEFAULT_SAMPLES) -> Poses:
-    """Sample every segment at ``samples`` equally spaced lambdas (ends included)."""
+    """Sample every segment at ``samples`` equally spaced lambdas (ends included).
+
+    Motions that turn (workspaces, reorienting segments) are sampled at the poses of
+    :func:`hexdesign.motions.sample_problem` (``min(samples, 6)`` cells along each motion's
+    widest parameter): the indices are then worst cases over samples, not bounds.
+    """
     if samples < 2:
         raise ValueError(f"samples: expected an integer >= 2, got {samples!r}")
+    if problem.turns:
+        from hexdesign.motions import sample_problem
+
+        problem = sample_problem(problem, resolution=min(samples, 6))
     n_legs = len(problem.legs)
     base = base_directions(problem).reshape(n_legs, 3)
     b = platform_directions(problem).reshape(n_legs, 3)

@@ -1,0 +1,115 @@
+"""Motions that turn: the region and the check of a motion base, against sampled brute force.
+
+Run ``python -m benchmarks.motions`` (about a minute). The case is the packaged
+example ``motion-base``: six legs, lengths and cones, a workspace of +-12 degrees
+about all three axes (pivot: the driver's head, 1 m above the platform) with
++-0.1 m of heave.
+
+* **region**: ``allowable_region(bound="inner")`` at ``tolerance=1e-4`` (both bounds
+  are computed inside; the gap between them is printed, relative to the window).
+* **check**: ``check_design`` of one design of the inner region (median of runs).
+* **sampled brute force of equal guarantee**: a sampled check certifies a margin
+  only through a Lipschitz bound: poses spaced ``delta`` apart leave
+  ``|dv/dp| delta / 2`` unknown between them, with ``|dv/dp| <= |q| + r1`` per
+  radian. For the check's own tolerance (``1e-9 rho_max``) that is a grid of
+  ``(width |dv/dp| / (2 tol))^3`` rotations (times the heave's corners); its time is
+  extrapolated from the measured cost of evaluating 2e5 poses with numpy. For the
+  region, a sampled region of the same gap needs such a check at every design of
+  a grid of spacing ``gap`` over the window: extrapolated the same way, with
+  poses spaced for the gap's margin.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import numpy as np
+
+
+def _median_time(fn, repeats: int) -> float:
+    fn()
+    samples = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fn()
+        samples.append(time.perf_counter() - t)
+    return statistics.median(samples)
+
+
+def _pose_cost(problem, n: int = 200_000) -> float:
+    """Seconds per pose of a plain numpy evaluation of the six legs' lengths and cones."""
+    from scipy.spatial.transform import Rotation
+
+    ws = problem.workspaces[0]
+    rng = np.random.default_rng(0)
+    ang = rng.uniform(-12, 12, (n, 3))
+    q = np.array(ws.pivot)
+    a = np.array(
+        [[np.cos(np.radians(leg.alpha)), np.sin(np.radians(leg.alpha)), 0] for leg in problem.legs]
+    )
+    b = np.array(
+        [[np.cos(np.radians(leg.beta)), np.sin(np.radians(leg.beta)), 0] for leg in problem.legs]
+    )
+
+    def run() -> None:
+        R = Rotation.from_euler("XYZ", ang, degrees=True).as_matrix()
+        C = np.array(ws.centre) + q - R @ q
+        v = C[:, None, :] + 1.0 * np.einsum("nij,lj->nli", R, b) - 1.5 * a[None]
+        n_ = np.linalg.norm(v, axis=-1)
+        _ = (n_ < 2.62) & (n_ > 1.62) & (v[..., 2] > np.cos(np.radians(45)) * n_)
+
+    return _median_time(run, 3) / n
+
+
+def main() -> None:
+    import hexdesign
+    from hexdesign.check import check_design
+    from hexdesign.check.motions import TOLERANCE
+
+    problem = hexdesign.example_problem("motion-base")
+    tolerance = 1e-4
+    t = time.perf_counter()
+    inner = hexdesign.allowable_region(problem, tolerance=tolerance, bound="inner")
+    t_region = time.perf_counter() - t
+    size = inner.window.size
+    print("motion base, +-12 deg on 3 axes, heave +-0.1 m, 6 legs, lengths and cones")
+    print(f"region (inner, tolerance {tolerance:g}): {t_region:.2f} s (one run; target 2 s)")
+    print(
+        f"  window size {size:.4g} m, gap inner/outer {inner.gap:.3g} m = {inner.gap / size:.2e} of the window"
+    )
+    print(
+        f"  error bound {inner.error_bound:.3g} m = {inner.error_bound / size:.2e} of the window (target 1e-4)"
+    )
+    print(f"  inner area {inner.area:.4g} m^2")
+    point = inner.common.representative_point()
+    R1, r1 = point.x, point.y
+    verdict = check_design(problem, R1, r1)
+    t_check = _median_time(lambda: check_design(problem, R1, r1), 7)
+    print(
+        f"check of ({R1:.4f}, {r1:.4f}): {'VALID' if verdict.valid else 'not valid'}, margin {verdict.margin:.4g}, "
+        f"median {1000 * t_check:.1f} ms (target 50 ms)"
+    )
+    per_pose = _pose_cost(problem)
+    ws = problem.workspaces[0]
+    lipschitz = float(np.linalg.norm(ws.pivot)) + r1  # |dv/dp| per radian
+    width = np.radians(24.0)
+    tol = TOLERANCE * max(leg.rho_max for leg in problem.legs)
+    per_axis = width * lipschitz / (2 * tol)
+    poses = per_axis**3 * 2  # two heave corners
+    t_brute = poses * per_pose
+    print(
+        f"sampled check of equal guarantee ({tol:.2g} m): {poses:.3g} poses x {per_pose * 1e9:.0f} ns "
+        f"= {t_brute:.3g} s (extrapolated); ratio {t_brute / t_check:.3g}"
+    )
+    per_axis_r = width * lipschitz / (2 * max(inner.gap, 1e-12) / 2)
+    designs = (size / max(inner.gap, 1e-12)) ** 2
+    t_brute_r = designs * per_axis_r**3 * 2 * per_pose
+    print(
+        f"sampled region of equal gap: {designs:.3g} designs x {per_axis_r**3 * 2:.3g} poses "
+        f"= {t_brute_r:.3g} s (extrapolated); ratio {t_brute_r / t_region:.3g}"
+    )
+
+
+if __name__ == "__main__":
+    main()
