@@ -10,6 +10,7 @@ True
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -291,6 +292,15 @@ def _turning_window(problem: Problem) -> Window:
     return Window(R1=(float(lo[0]), float(hi[0])), r1=(float(lo[1]), float(hi[1])))
 
 
+@functools.lru_cache(maxsize=4)
+def _cached_turning(problem: Problem, window: tuple[float, float, float, float], eps: float) -> Any:
+    """:func:`hexdesign.motions.turning_kinds`, kept for the last few calls: the plain,
+    inner and outer regions of one problem (a report asks for all three) share it."""
+    from hexdesign.motions import turning_kinds
+
+    return turning_kinds(problem, window, eps)
+
+
 def _turning_region(
     problem: Problem, tolerance: float, bound: Bound, window: Window | None
 ) -> Regions:
@@ -300,13 +310,13 @@ def _turning_region(
     :func:`hexdesign.motions.turning_kinds` (inner and outer, both, for the gap);
     the plain region is the outer one.
     """
-    from hexdesign.motions import band_width, constant_part, sample_geometry, turning_kinds
+    from hexdesign.motions import band_width, constant_part, sample_geometry
 
     win = window or problem.window or _turning_window(problem)
     eps = tolerance * win.size
     scale = overlay.scale_of(win.bounds)
     constant = constant_part(problem)
-    turning = turning_kinds(problem, win.bounds, eps)
+    turning = _cached_turning(problem, win.bounds, eps)
     by_bound: dict[Bound, dict[str, KindRegion]] = {}
     for b in ("inner", "outer") if bound != "inner" else ("outer", "inner"):
         own: dict[str, KindRegion] = {}

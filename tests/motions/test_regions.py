@@ -142,3 +142,18 @@ def test_interference_over_turning_motions_is_refused() -> None:
     problem = lengths_problem(interference=True)
     with pytest.raises(ProblemError, match="interference over workspaces"):
         hexdesign.allowable_region(problem)
+
+
+def test_design_and_indices_accept_turning_problems() -> None:
+    from hexdesign.design.choice import best_design
+    from hexdesign.design.indices import performance, poses
+
+    problem = hexdesign.example_problem("telescope-hexapod")
+    inner = hexdesign.allowable_region(problem, tolerance=2e-3, bound="inner")
+    choice = best_design(problem, regions=inner)
+    assert choice.found and choice.verified
+    assert choice.circle is not None and choice.circle.valid
+    # The indices are sampled over the box: its corners among the poses.
+    ps = poses(problem, samples=3)
+    assert len(ps.centre) == 4 * 4 * 3 * 8  # cells (3, 3, 2): z turns less; 8 corners
+    assert performance(problem, choice.R1, choice.r1).dexterity.value > 0

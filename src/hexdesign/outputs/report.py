@@ -197,6 +197,11 @@ def make_report(
         raise ValueError(f"leg: expected 0 to {len(problem.legs) - 1}, got {leg}")
     tol = DEFAULT_TOLERANCE if tolerance is None else tolerance
     steps = iter(range(len(REPORT_STEPS)))
+    shown = problem  # what the drawings and the workspace cuts show
+    if problem.turns:  # motions that turn: at their extreme poses (sampled, not bounds)
+        from hexdesign.motions import sample_problem
+
+        shown = sample_problem(problem, resolution=1)
 
     def step() -> None:
         k = next(steps)
@@ -214,19 +219,20 @@ def make_report(
     step()
     attribution = boundary_attribution(plain)
     step()
-    orientations = _orientations(problem)
+    orientations = _orientations(shown)
     workspace = []
     if choice.found:
         assert choice.R1 is not None and choice.r1 is not None
         for orient, trajs in orientations:
-            levels = default_z_levels(problem, orient)
+            levels = default_z_levels(shown, orient)
             cuts = workspace_cuts(
-                problem, choice.R1, choice.r1, levels, orientation=orient, tolerance=tol
+                shown, choice.R1, choice.r1, levels, orientation=orient, tolerance=tol
             )
             workspace.append(
                 {
                     "orientation": list(orient),
                     "trajectories": trajs,
+                    "names": [shown.trajectories[k].name or f"trajectories[{k}]" for k in trajs],
                     "cuts": [cut.summary() for cut in cuts],
                 }
             )
@@ -251,7 +257,7 @@ def make_report(
         "workspace": workspace,
         "attribution": attribution.to_dict(),
     }
-    figures = _report_figures(problem, plain, choice, attribution, leg, tol, step)
+    figures = _report_figures(shown, plain, choice, attribution, leg, tol, step)
     data["figures"] = [
         {"name": f.name, "png": f"{f.name}.png", "svg": f"{f.name}.svg", "title": f.title}
         for f in figures
@@ -360,7 +366,7 @@ def figure_workspace(
         ax = panels.pop(0)
         plot_design(choice, ax)
         ax.title.set_fontsize("medium")
-    for ax, (orient, _) in zip(panels, orientations, strict=True):
+    for ax, (orient, _) in zip(panels[: len(orientations)], orientations, strict=True):
         plot_workspace_cuts(
             problem, choice.R1, choice.r1, orientation=orient, ax=ax, tolerance=tolerance
         )
@@ -674,10 +680,7 @@ def _html(report: Report) -> str:
         parts.append("<p>No design, so no workspace.</p>")
     for group in d["workspace"]:
         psi, theta, phi = group["orientation"]
-        names = ", ".join(
-            (d["problem"]["trajectories"][k].get("name") or f"trajectories[{k}]")
-            for k in group["trajectories"]
-        )
+        names = ", ".join(group["names"])
         parts.append(
             f"<h3>Orientation ({_fmt(psi)}, {_fmt(theta)}, {_fmt(phi)}): {esc(names)}</h3>"
         )
