@@ -134,3 +134,16 @@ def test_random_problems(spread, angles, pivot, R1, r1) -> None:
     data = {"legs": legs(rho_min=30 - spread / 4, rho_max=46 + spread / 4), "workspaces": [ws]}
     problem = parse_problem(data)
     _agrees(problem, R1, r1, check_design(problem, R1, r1))
+
+
+@pytest.mark.slow
+@settings(max_examples=300)
+@given(
+    spread=st.floats(0, 20),
+    angles=st.lists(st.floats(0, 15), min_size=3, max_size=3),
+    pivot=st.floats(-40, 40),
+    R1=st.floats(5, 40),
+    r1=st.floats(5, 40),
+)
+def test_random_problems_long(spread, angles, pivot, R1, r1) -> None:
+    test_random_problems.hypothesis.inner_test(spread, angles, pivot, R1, r1)

@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import hexdesign
 from hexdesign.model.errors import ProblemError
@@ -157,3 +159,37 @@ def test_design_and_indices_accept_turning_problems() -> None:
     ps = poses(problem, samples=3)
     assert len(ps.centre) == 4 * 4 * 3 * 8  # cells (3, 3, 2): z turns less; 8 corners
     assert performance(problem, choice.R1, choice.r1).dexterity.value > 0
+
+
+def _random_inner_is_safe(spread: float, angles: list[float], pivot: float, heave: float) -> None:
+    rot = {axis: [-a, a] for axis, a in zip("xyz", angles, strict=True)}
+    ws = workspace(rotation=rot, pivot=[0, 0, pivot], translation={"z": [-heave, heave]})
+    data = {"legs": legs(rho_min=30 - spread / 4, rho_max=46 + spread / 4), "workspaces": [ws]}
+    problem = parse_problem(data)
+    inner = hexdesign.allowable_region(problem, tolerance=1e-2, bound="inner")
+    if inner.common.is_empty:
+        return
+    for R1, r1 in _points_in(inner.common, 3, seed=7):
+        found = bf.worst(problem, R1, r1, k=4, n_random=80, refine=1)
+        assert max(v for v, _ in found.values()) <= 1e-9, (R1, r1)
+
+
+_RANDOM = {
+    "spread": st.floats(0, 20),
+    "angles": st.lists(st.floats(0, 8), min_size=3, max_size=3),
+    "pivot": st.floats(-20, 20),
+    "heave": st.floats(0, 2),
+}
+
+
+@settings(max_examples=3)
+@given(**_RANDOM)
+def test_random_problems_inner_is_safe(spread, angles, pivot, heave) -> None:
+    _random_inner_is_safe(spread, angles, pivot, heave)
+
+
+@pytest.mark.slow
+@settings(max_examples=40)
+@given(**_RANDOM)
+def test_random_problems_inner_is_safe_long(spread, angles, pivot, heave) -> None:
+    _random_inner_is_safe(spread, angles, pivot, heave)
