@@ -84,6 +84,10 @@ def check_designs(
     pairs = as_designs(designs)
     if len(pairs) == 0:
         return []
+    if problem.turns:  # workspaces or reorienting paths: certified branch and bound
+        from hexdesign.check.motions import check_turning
+
+        return check_turning(problem, pairs, chosen, lambda p, d, k: check_designs(p, d, kinds=k))
     table = segment_table(problem)
     verdicts: list[Verdict] = []
     for chunk in _chunks(pairs, table):

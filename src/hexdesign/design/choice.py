@@ -617,9 +617,18 @@ def best_design(
 
 
 def _free_region(problem: Problem, regions: Regions) -> shapely.Geometry:
-    """The inner singularity-free region over the regions' window."""
+    """The inner singularity-free region over the regions' window.
+
+    For motions that turn (workspaces, reorienting segments) it is the region of the
+    motions' sample poses (:func:`hexdesign.motions.sample_problem`): certified at
+    those poses, sampled between them (docs/design.md says so).
+    """
     from hexdesign.design.singularity import singularity_free_region
 
+    if problem.turns:
+        from hexdesign.motions import sample_problem
+
+        problem = sample_problem(problem)
     return singularity_free_region(problem, window=regions.window).inner
 
 

@@ -42,6 +42,7 @@ __all__ = [
     "Problem",
     "Trajectory",
     "Window",
+    "Workspace",
 ]
 
 Vec3 = tuple[float, float, float]
@@ -199,11 +200,29 @@ class Leg:
 
 @dataclass(frozen=True)
 class Trajectory:
-    """A polyline of platform-centre positions at one constant orientation (degrees)."""
+    """A polyline of platform-centre positions and the platform's orientation (degrees).
+
+    ``orientation`` is the orientation at the first point. ``turns``, when not
+    empty, holds one orientation per path point (``turns[0] == orientation``):
+    between two points the centre moves linearly and the orientation follows the
+    shortest rotation between theirs (slerp), with the same parameter lambda.
+    Empty ``turns`` means the paper's constant orientation.
+    """
 
     path: tuple[Vec3, ...]
     orientation: Vec3 = (0.0, 0.0, 0.0)
     name: str = ""
+    turns: tuple[Vec3, ...] = ()
+
+    @property
+    def orientations(self) -> tuple[Vec3, ...]:
+        """The orientation at every path point (``orientation`` repeated when constant)."""
+        return self.turns if self.turns else (self.orientation,) * len(self.path)
+
+    @property
+    def reorients(self) -> bool:
+        """Whether two consecutive points have different orientation angles."""
+        return any(o != self.turns[0] for o in self.turns[1:])
 
     def __post_init__(self) -> None:
         if is_trusted():
@@ -222,6 +241,76 @@ class Trajectory:
         object.__setattr__(self, "orientation", angles)
         if not isinstance(self.name, str):
             raise _refuse("Trajectory.name", f"expected a string, got {describe(self.name)}")
+        if self.turns:
+            turns = tuple(
+                _vector(f"Trajectory.turns[{k}]", o, 3, "angles [psi, theta, phi]")
+                for k, o in enumerate(self.turns)
+            )
+            if len(turns) != len(points):
+                raise _refuse(
+                    "Trajectory.turns",
+                    f"expected one orientation per path point ({len(points)}), got {len(turns)}",
+                )
+            object.__setattr__(self, "turns", turns)
+
+
+@dataclass(frozen=True)
+class Workspace:
+    """A box of poses that must all be reachable (see ``docs/problem-format.md``).
+
+    A pose is a translation ``t`` (base frame, each axis in ``translation``) and
+    angles ``(u, v, w)`` in degrees (each in ``rotation``): the orientation is
+    ``R = R_n Rx(u) Ry(v) Rz(w)`` with ``R_n`` the nominal ``orientation`` (the
+    problem's Euler convention), and the platform centre is
+    ``C = centre + t + R_n q - R q`` with ``q`` the ``pivot`` (platform frame,
+    from the platform centre). Every combination counts.
+    """
+
+    centre: Vec3
+    translation: tuple[tuple[float, float], tuple[float, float], tuple[float, float]] = (
+        (0.0, 0.0),
+        (0.0, 0.0),
+        (0.0, 0.0),
+    )
+    rotation: tuple[tuple[float, float], tuple[float, float], tuple[float, float]] = (
+        (0.0, 0.0),
+        (0.0, 0.0),
+        (0.0, 0.0),
+    )
+    orientation: Vec3 = (0.0, 0.0, 0.0)
+    pivot: Vec3 = (0.0, 0.0, 0.0)
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        if is_trusted():
+            return
+        for name in ("centre", "orientation", "pivot"):
+            what = "angles [psi, theta, phi]" if name == "orientation" else "coordinates [x, y, z]"
+            object.__setattr__(
+                self, name, _vector(f"Workspace.{name}", getattr(self, name), 3, what)
+            )
+        for name in ("translation", "rotation"):
+            ranges = getattr(self, name)
+            if (
+                isinstance(ranges, (str, bytes))
+                or not isinstance(ranges, Sequence)
+                or len(ranges) != 3
+            ):
+                raise _refuse(
+                    f"Workspace.{name}", f"expected three ranges (x, y, z), got {describe(ranges)}"
+                )
+            spans = []
+            for axis, span in zip("xyz", ranges, strict=True):
+                lo, hi = _vector(f"Workspace.{name}.{axis}", span, 2, "a range [lo, hi]")
+                if lo > hi:
+                    raise _refuse(
+                        f"Workspace.{name}.{axis}",
+                        f"expected lo <= hi, got [{format_number(lo)}, {format_number(hi)}]",
+                    )
+                spans.append((lo, hi))
+            object.__setattr__(self, name, tuple(spans))
+        if not isinstance(self.name, str):
+            raise _refuse("Workspace.name", f"expected a string, got {describe(self.name)}")
 
 
 #: For thick links sharing a joint: the fraction of each link, from the shared
@@ -283,8 +372,8 @@ class Problem:
     window: Window | None = None
     name: str = ""
     source: str = "<mapping>"
-    #: The length unit of every length in the file (``"mm"``, ...), or None: unnamed.
     units: str | None = None
+    workspaces: tuple[Workspace, ...] = ()
 
     def __post_init__(self) -> None:
         if is_trusted():
@@ -293,7 +382,9 @@ class Problem:
             items = getattr(self, name)
             if isinstance(items, (str, bytes)) or not isinstance(items, Sequence):
                 raise _refuse(f"Problem.{name}", f"expected a list, got {describe(items)}")
-            if not items:
+            if not items and not (name == "trajectories" and self.workspaces):
+                # a problem needs one motion at least: a trajectory or a workspace
+                what = what if name == "legs" else "trajectory or workspace"
                 raise _refuse(f"Problem.{name}", f"expected at least one {what}, got an empty list")
             for k, item in enumerate(items):
                 if not isinstance(item, kind):
@@ -314,3 +405,8 @@ class Problem:
                 "expected 3 axes from x, y, z, all upper case (intrinsic) or all lower case"
                 f" (extrinsic), no two consecutive equal, such as 'ZXZ'; got {describe(euler)}",
             )
+
+    @property
+    def turns(self) -> bool:
+        """Whether a required motion turns the platform: a workspace, or a reorienting path."""
+        return bool(self.workspaces) or any(t.reorients for t in self.trajectories)

@@ -201,6 +201,11 @@ def make_report(
         raise ValueError(f"leg: expected 0 to {len(problem.legs) - 1}, got {leg}")
     tol = DEFAULT_TOLERANCE if tolerance is None else tolerance
     steps = iter(range(len(REPORT_STEPS)))
+    shown = problem  # what the drawings and the workspace cuts show
+    if problem.turns:  # motions that turn: at their extreme poses (sampled, not bounds)
+        from hexdesign.motions import sample_problem
+
+        shown = sample_problem(problem, resolution=1)
 
     def step() -> None:
         k = next(steps)
@@ -218,19 +223,20 @@ def make_report(
     step()
     attribution = boundary_attribution(plain)
     step()
-    orientations = _orientations(problem)
+    orientations = _orientations(shown)
     workspace = []
     if choice.found:
         best = choice.parts[0]  # in the regions' plane (signed radii), as the problem
         for orient, trajs in orientations:
-            levels = default_z_levels(problem, orient)
+            levels = default_z_levels(shown, orient)
             cuts = workspace_cuts(
-                problem, best.R1, best.r1, levels, orientation=orient, tolerance=tol
+                shown, best.R1, best.r1, levels, orientation=orient, tolerance=tol
             )
             workspace.append(
                 {
                     "orientation": list(orient),
                     "trajectories": trajs,
+                    "names": [shown.trajectories[k].name or f"trajectory {k + 1}" for k in trajs],
                     "cuts": [cut.summary() for cut in cuts],
                 }
             )
@@ -255,7 +261,7 @@ def make_report(
         "workspace": workspace,
         "attribution": attribution.to_dict(),
     }
-    figures = _report_figures(problem, plain, choice, attribution, leg, tol, step)
+    figures = _report_figures(shown, plain, choice, attribution, leg, tol, step)
     data["figures"] = [
         {"name": f.name, "png": f"{f.name}.png", "svg": f"{f.name}.svg", "title": f.title}
         for f in figures
@@ -365,7 +371,7 @@ def figure_workspace(
         ax = panels.pop(0)
         plot_design(choice, ax)
         ax.title.set_fontsize("medium")
-    for ax, (orient, _) in zip(panels, orientations, strict=True):
+    for ax, (orient, _) in zip(panels[: len(orientations)], orientations, strict=True):
         plot_workspace_cuts(
             choice.built or problem,
             choice.R1,
@@ -734,10 +740,7 @@ def _verification_tables(
 def _workspace_groups(d: dict[str, Any]) -> list[dict[str, Any]]:
     groups = []
     for group in d["workspace"]:
-        names = ", ".join(
-            (d["problem"]["trajectories"][k].get("name") or f"trajectory {k + 1}")
-            for k in group["trajectories"]
-        )
+        names = ", ".join(group["names"])
         rows = [
             [c["z"], c["area"], c["error_bound"], ", ".join(c["clipped"]),
              ", ".join(c["not_clipped"]) or "-", c["empty_reason"]]
