@@ -56,6 +56,8 @@ _LAZY = {
     "Joints": "problem",
     "Interference": "problem",
     "Window": "problem",
+    "study": "studies",
+    "synthesize": "studies",
     "HexdesignError": "errors",
     "ProblemError": "errors",
     "ProblemTooLargeError": "errors",
@@ -92,6 +94,8 @@ __all__ = [
     "performance",
     "problem_to_dict",
     "singularity_free_region",
+    "study",
+    "synthesize",
     "to_geojson",
     "workspace_cut",
     "write_report",
@@ -115,6 +119,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from .regions import KindRegion, Regions, allowable_region
     from .report import make_report, write_report
     from .singularity import singularity_free_region
+    from .studies import study, synthesize
     from .workspace import workspace_cut
 
 

@@ -30,7 +30,7 @@ DEMO_EXAMPLE = "demo"
 
 #: Modules that add subcommands: each has ``register(subparsers)`` and imports
 #: nothing heavy at module level (``hexdesign --help`` must stay fast).
-_COMMAND_MODULES: tuple[str, ...] = ("cli_design", "cli_optimize")
+_COMMAND_MODULES: tuple[str, ...] = ("cli_design", "cli_optimize", "cli_study")
 
 
 class UsageError(Exception):
