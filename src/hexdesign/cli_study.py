@@ -116,10 +116,13 @@ def _executor(args: argparse.Namespace) -> Iterator[Any]:
     if args.scheduler is None:
         yield None
         return
+    import dask.config
     from distributed import Client
 
+    # Dask's own connect timeout (distributed.comm.timeouts.connect, 30 s by default)
+    timeout = dask.config.get("distributed.comm.timeouts.connect")
     try:
-        client = Client(args.scheduler, timeout=10)
+        client = Client(args.scheduler, timeout=timeout)
     except (OSError, TimeoutError) as exc:
         raise UsageError(f"--scheduler {args.scheduler}: cannot connect: {exc}") from None
     try:

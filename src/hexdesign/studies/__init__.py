@@ -26,7 +26,7 @@ from .model import (
     load_study,
     parse_study,
 )
-from .paths import format_path, locations, parse_path, set_value
+from .paths import PathError, format_path, locations, parse_path, set_value
 from .run import study
 from .synthesis import Synthesis, synthesize
 from .table import ResultsMismatchError
@@ -38,6 +38,7 @@ __all__ = [
     "Layout",
     "LoadCase",
     "Parameter",
+    "PathError",
     "ResultsMismatchError",
     "Sampling",
     "Study",
