@@ -28,7 +28,7 @@ import sys
 from collections.abc import Callable, Iterable
 from typing import Any
 
-__all__ = ["RETRIES", "Backend", "backend_for", "default_workers"]
+__all__ = ["RETRIES", "Backend", "backend_for", "chunks", "default_workers", "init_worker"]
 
 #: How often a chunk whose worker process died is submitted again (local pools).
 RETRIES = 2
@@ -44,7 +44,7 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def _init_worker() -> None:
+def init_worker() -> None:
     """Run once in each local worker process: one BLAS thread, hexdesign imported."""
     for name in _THREAD_VARIABLES:
         os.environ.setdefault(name, "1")
@@ -121,7 +121,7 @@ class _Futures(Backend):
         return cf.ProcessPoolExecutor(
             max_workers=self.workers,
             mp_context=multiprocessing.get_context(method),
-            initializer=_init_worker,
+            initializer=init_worker,
         )
 
     def submit(self, key: int, chunk: list[Any]) -> None:
