@@ -29,7 +29,6 @@ import argparse
 import concurrent.futures as cf
 import json
 import math
-import multiprocessing
 import os
 import platform
 import statistics
@@ -132,7 +131,7 @@ def main(argv: list[str] | None = None) -> int:
     import pandas as pd
 
     import hexdesign
-    from hexdesign.studies.executors import init_worker
+    from hexdesign.studies.executors import init_worker, pool_context
 
     study = demo_study(n)
     n = study.size
@@ -156,7 +155,7 @@ def main(argv: list[str] | None = None) -> int:
 
     rates["inline"] = _rate(lambda: hexdesign.study(study, executor="inline"), n, repeats)
     print(f"inline: {rates['inline']['variants_per_s']:.1f} variants/s", flush=True)
-    context = multiprocessing.get_context("forkserver")
+    context = pool_context()
     for workers in (1, 2):
         with cf.ProcessPoolExecutor(workers, mp_context=context, initializer=init_worker) as pool:
 

@@ -5,8 +5,9 @@ finish. Three backends, chosen by :func:`backend_for`:
 
 * ``None`` (the default): a :class:`concurrent.futures.ProcessPoolExecutor` of
   ``workers`` processes (all cores by default), started by *forkserver* (*spawn*
-  where there is none) so that no thread of the caller is forked; each worker
-  keeps BLAS on one thread and imports hexdesign once. A worker process that
+  where there is none) so that no thread of the caller is forked; the forkserver
+  preloads :mod:`hexdesign.studies.worker` (one BLAS thread, the engine imported
+  once), so workers start fast. A worker process that
   dies (killed, out of memory) breaks the pool: it is restarted and the
   unfinished chunks are submitted again, at most :data:`RETRIES` times each.
 * any other :class:`concurrent.futures.Executor` (a pool the caller owns);
@@ -22,18 +23,26 @@ chunk that runs twice (a worker died after finishing it) cannot give two rows.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import importlib
 import multiprocessing
+import multiprocessing.context
 import os
 import sys
 from collections.abc import Callable, Iterable
 from typing import Any
 
-__all__ = ["RETRIES", "Backend", "backend_for", "chunks", "default_workers", "init_worker"]
+__all__ = [
+    "RETRIES",
+    "Backend",
+    "backend_for",
+    "chunks",
+    "default_workers",
+    "init_worker",
+    "pool_context",
+]
 
 #: How often a chunk whose worker process died is submitted again (local pools).
 RETRIES = 2
-
-_THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 def default_workers() -> int:
@@ -45,12 +54,21 @@ def default_workers() -> int:
 
 
 def init_worker() -> None:
-    """Run once in each local worker process: one BLAS thread, hexdesign imported."""
-    for name in _THREAD_VARIABLES:
-        os.environ.setdefault(name, "1")
-    import hexdesign.design
-    import hexdesign.indices
-    import hexdesign.regions  # noqa: F401
+    """Run once in each local worker process: one BLAS thread, hexdesign imported.
+
+    A no-op in workers forked from the preloaded forkserver (see :func:`pool_context`).
+    """
+    importlib.import_module("hexdesign.studies.worker")
+
+
+def pool_context() -> multiprocessing.context.BaseContext:
+    """The start method of local pools: forkserver, preloaded with the engine; else spawn."""
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("spawn")
+    context = multiprocessing.get_context("forkserver")
+    # no effect once the forkserver runs (then it has what it had)
+    context.set_forkserver_preload(["__main__", "hexdesign.studies.worker"])
+    return context
 
 
 def _run_chunk(function: Callable[..., Any], study: Any, chunk: Any) -> Any:
