@@ -74,19 +74,40 @@ def demo_study(n_variants: int) -> Any:
     )
 
 
+def _cpu_seconds() -> float:
+    """CPU time of this process and of every live descendant (the pool's workers)."""
+    import psutil
+
+    me = psutil.Process()
+    total = sum(me.cpu_times()[:2])
+    for child in me.children(recursive=True):
+        try:
+            total += sum(child.cpu_times()[:2])
+        except psutil.Error:  # pragma: no cover - gone meanwhile
+            pass
+    return total
+
+
 def _rate(run: Any, n: int, repeats: int) -> dict[str, Any]:
     run()  # warm-up
-    times = []
+    times, cpu, load = [], [], []
     for _ in range(repeats):
+        c0 = _cpu_seconds()
         t0 = time.perf_counter()
         run()
         times.append(time.perf_counter() - t0)
+        cpu.append(_cpu_seconds() - c0)
+        load.append(os.getloadavg()[0])
     median = statistics.median(times)
     return {
         "variants": n,
         "seconds_median": median,
         "seconds": times,
         "variants_per_s": n / median,
+        # CPU of the caller and the live workers (Dask's are not its descendants when
+        # the cluster is remote; here LocalCluster's are)
+        "cpu_ms_per_variant": 1e3 * statistics.median(cpu) / n,
+        "load_average_1min": load,
     }
 
 
@@ -213,9 +234,18 @@ def main(argv: list[str] | None = None) -> int:
     results["command"] = "python -m benchmarks.studies " + " ".join(argv or sys.argv[1:])
     print()
     print(f"study: {n} variants of the demo ({ok} with a design), median of {repeats} runs")
-    print(f"  {'setting':<8} {'variants/s':>11} {'s per run':>10}")
+    print(
+        f"  {'setting':<8} {'variants/s':>11} {'s per run':>10} {'CPU ms/variant':>15} {'load':>6}"
+    )
     for key, value in rates.items():
-        print(f"  {key:<8} {value['variants_per_s']:>11.1f} {value['seconds_median']:>10.3f}")
+        print(
+            f"  {key:<8} {value['variants_per_s']:>11.1f} {value['seconds_median']:>10.3f}"
+            f" {value['cpu_ms_per_variant']:>15.1f} {max(value['load_average_1min']):>6.1f}"
+        )
+    if max(max(v["load_average_1min"]) for v in rates.values()) > 2.5:
+        print(
+            "  (the machine was busy: a load average above its 2 cores makes rates low and noisy)"
+        )
     print(
         f"parallel efficiency at 2 workers: {summary['efficiency_2']:.0%}"
         f" (target {TARGET_EFFICIENCY:.0%}: {'met' if summary['efficiency_target_met'] else 'NOT met'})"

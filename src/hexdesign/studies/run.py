@@ -98,7 +98,8 @@ def study(
     cols = columns(the_study)
     items = variants(the_study)
     store = None
-    rows: list[dict[str, Any]] = []
+    rows: list[dict[str, Any]] = []  # kept only without ``out`` (else they are on disk)
+    done: set[int] = set()
     if out is not None:
         store = ResultStore(
             out,
@@ -108,18 +109,17 @@ def study(
             name=the_study.name,
         )
         store.check()
-        rows = store.existing()
-    done = {int(r["variant"]) for r in rows}
+        done = store.existing_ids()
     todo = [(i, v) for i, v in enumerate(items) if i not in done]
-    total = len(items)
+    total, finished = len(items), len(done)
     if store is not None:
         if not todo and store.complete():
             if progress is not None:
                 progress(total, total)
-            return to_frame(rows, cols)
-        store.open(rows, source=str(Path(the_study.source)))
+            return store.frame()
+        store.open(source=str(Path(the_study.source)))
     if progress is not None:
-        progress(len(rows), total)
+        progress(finished, total)
     backend = None
     try:
         if todo:
@@ -143,11 +143,13 @@ def study(
                 for key, result in backend.finished():
                     chunk = sent.pop(key)
                     new = result if isinstance(result, list) else _failed(the_study, chunk, result)
-                    rows.extend(new)
+                    finished += len(new)
                     if store is not None:
                         store.add(new)
+                    else:
+                        rows.extend(new)
                     if progress is not None:
-                        progress(len(rows), total)
+                        progress(finished, total)
                 fill()
     finally:
         if backend is not None:
@@ -155,7 +157,7 @@ def study(
         if store is not None:
             store.close()
     if store is not None:
-        rows = store.finish()
+        return store.finish()
     return to_frame(rows, cols)
 
 

@@ -155,8 +155,10 @@ class ResultStore:
                 " use another --out folder or remove it"
             )
 
-    def existing(self) -> list[dict[str, Any]]:
-        """The rows already stored (Parquet), without duplicates, sorted by variant."""
+    def table(self) -> Any:
+        """The rows already stored (Parquet) as a pyarrow Table: each variant once, sorted."""
+        import numpy as np
+        import pyarrow as pa
         import pyarrow.parquet as pq
 
         files = []
@@ -164,13 +166,21 @@ class ResultStore:
             files.append(self.parquet_path)
         if self.parts_dir.is_dir():
             files += sorted(self.parts_dir.glob("part-*.parquet"))
-        seen: dict[int, dict[str, Any]] = {}
         schema = _arrow_schema(self.columns)
-        for file in files:
-            table = pq.read_table(file, schema=schema)
-            for row in table.to_pylist():
-                seen.setdefault(int(row["variant"]), row)
-        return [seen[k] for k in sorted(seen)]
+        if not files:
+            return schema.empty_table()
+        table = pa.concat_tables([pq.read_table(file, schema=schema) for file in files])
+        ids = table.column("variant").to_numpy()
+        _, first = np.unique(ids, return_index=True)  # sorted ids, first occurrence of each
+        return table.take(pa.array(first))
+
+    def existing_ids(self) -> set[int]:
+        """The variants already stored."""
+        return {int(v) for v in self.table().column("variant").to_pylist()}
+
+    def frame(self) -> Any:
+        """The stored table as a pandas DataFrame (as :func:`to_frame` makes it)."""
+        return self.table().to_pandas().reset_index(drop=True)
 
     def complete(self) -> bool:
         """True when ``results.parquet`` holds every variant."""
@@ -181,11 +191,11 @@ class ResultStore:
 
     # ------------------------------------------------------------------ writing
 
-    def open(self, existing: Sequence[dict[str, Any]], *, source: str = "") -> None:
-        """Create the folder, ``study.json``, and the CSV of the ``existing`` rows."""
+    def open(self, *, source: str = "") -> None:
+        """Create the folder, ``study.json``, and the CSV of the rows already stored."""
         self.out.mkdir(parents=True, exist_ok=True)
         self._write_meta(source=source, complete=False)
-        self._write_csv(existing)
+        self._write_csv(self.table())
         self._csv = open(self.csv_path, "a", encoding="utf-8", newline="")
         self._csv_writer = csv.writer(self._csv)
         self._source = source
@@ -202,16 +212,19 @@ class ResultStore:
         }
         _atomic_write(self.meta_path, (json.dumps(meta, indent=2) + "\n").encode())
 
-    def _csv_bytes(self, rows: Iterable[dict[str, Any]]) -> bytes:
-        buf = io.StringIO(newline="")
-        writer = csv.writer(buf)
-        writer.writerow([name for name, _ in self.columns])
-        for row in rows:
-            writer.writerow([_cell(row[name]) for name, _ in self.columns])
-        return buf.getvalue().encode()
-
-    def _write_csv(self, rows: Iterable[dict[str, Any]]) -> None:
-        _atomic_write(self.csv_path, self._csv_bytes(rows))
+    def _write_csv(self, table: Any) -> None:
+        """Write ``table`` (pyarrow) as the CSV, batch by batch, to a temporary name, renamed."""
+        tmp = self.csv_path.with_name(f".{self.csv_path.name}.{uuid.uuid4().hex}.tmp")
+        names = [name for name, _ in self.columns]
+        with open(tmp, "w", encoding="utf-8", newline="") as stream:
+            writer = csv.writer(stream)
+            writer.writerow(names)
+            for batch in table.to_batches(max_chunksize=65536):
+                for row in batch.to_pylist():
+                    writer.writerow([_cell(row[name]) for name in names])
+            stream.flush()
+            os.fsync(stream.fileno())
+        os.replace(tmp, self.csv_path)
 
     def add(self, rows: Sequence[dict[str, Any]]) -> None:
         """Store finished rows: appended to the CSV now, to Parquet at the next flush."""
@@ -247,21 +260,20 @@ class ResultStore:
             self._csv = None
             self._csv_writer = None
 
-    def finish(self) -> list[dict[str, Any]]:
-        """Consolidate: the sorted ``results.parquet`` and ``results.csv``; returns every row."""
+    def finish(self) -> Any:
+        """Consolidate: the sorted ``results.parquet`` and ``results.csv``; returns the DataFrame."""
         import pyarrow as pa
         import pyarrow.parquet as pq
 
         self.close()
-        rows = self.existing()
-        table = pa.Table.from_pylist(rows, schema=_arrow_schema(self.columns))
+        table = self.table()
         sink = pa.BufferOutputStream()
         pq.write_table(table, sink)
         _atomic_write(self.parquet_path, sink.getvalue().to_pybytes())
-        self._write_csv(rows)
+        self._write_csv(table)
         if self.parts_dir.is_dir():
             for part in self.parts_dir.glob("part-*.parquet"):
                 part.unlink()
             self.parts_dir.rmdir()
-        self._write_meta(source=getattr(self, "_source", ""), complete=len(rows) == self.size)
-        return rows
+        self._write_meta(source=getattr(self, "_source", ""), complete=table.num_rows == self.size)
+        return table.to_pandas().reset_index(drop=True)
