@@ -226,6 +226,12 @@ def main(argv: list[str] | None = None) -> int:
         "rate_target_met": r2 >= TARGET_RATE,
         "efficiency_target_met": r2 / (2 * r1) >= TARGET_EFFICIENCY,
         "pool_ms_per_task": 1e3 * results["overhead_pool"]["seconds_per_task"],
+        # What two workers would reach with both cores to themselves: CPU time per
+        # variant is far less sensitive to other processes than wall time (an estimate).
+        "cpu_ms_per_variant_1": rates["pool-1"]["cpu_ms_per_variant"],
+        "cpu_ms_per_variant_2": rates["pool-2"]["cpu_ms_per_variant"],
+        "cpu_bound_variants_per_s_2": 2e3 / rates["pool-2"]["cpu_ms_per_variant"],
+        "max_load_average": max(max(v["load_average_1min"]) for v in rates.values()),
     }
     if "overhead_dask" in results:
         summary["dask_ms_per_task"] = 1e3 * results["overhead_dask"]["seconds_per_task"]
@@ -253,6 +259,11 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"variants per second at 2 workers: {r2:.1f}"
         f" (target {TARGET_RATE:.0f}: {'met' if summary['rate_target_met'] else 'NOT met'})"
+    )
+    print(
+        f"CPU per variant: {summary['cpu_ms_per_variant_1']:.1f} ms (1 worker),"
+        f" {summary['cpu_ms_per_variant_2']:.1f} ms (2 workers): two idle cores would give"
+        f" about {summary['cpu_bound_variants_per_s_2']:.0f} variants/s"
     )
     line = f"per-task overhead: local pool {summary['pool_ms_per_task']:.2f} ms"
     if "dask_ms_per_task" in summary:
