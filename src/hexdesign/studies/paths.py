@@ -26,7 +26,7 @@ so that a path works for every field the format has or will have.
 >>> parse_path("legs[two].alpha")
 Traceback (most recent call last):
     ...
-ValueError: expected a path such as legs[*].rho_max or joints.platform.cone.half_angle, got 'legs[two].alpha' (bad at character 6)
+ValueError: expected a path such as legs[*].rho_max or joints.platform.cone.half_angle, got 'legs[two].alpha' (bad at character 5)
 """
 
 from __future__ import annotations

@@ -18,8 +18,9 @@ __all__ = ["as_study", "study"]
 
 #: Chunks in flight per worker: enough to keep each busy, few enough to stop fast.
 IN_FLIGHT = 3
-#: The largest automatic chunk (variants per task).
-MAX_CHUNK = 32
+#: The largest automatic chunk (variants per task): a few seconds of work, so that on a
+#: large cluster the scheduler handles thousands of tasks, not millions.
+MAX_CHUNK = 256
 
 Progress = Callable[[int, int], None]
 
@@ -40,8 +41,8 @@ def as_study(value: Study | str | os.PathLike[str] | Mapping[str, Any]) -> Study
 def auto_chunk(remaining: int, workers: int) -> int:
     """Variants per task: about ``IN_FLIGHT`` tasks per worker, 1 to :data:`MAX_CHUNK`.
 
-    >>> auto_chunk(10, 2), auto_chunk(10_000, 2), auto_chunk(0, 4)
-    (2, 32, 1)
+    >>> auto_chunk(10, 2), auto_chunk(1000, 2), auto_chunk(10**6, 200), auto_chunk(0, 4)
+    (1, 42, 256, 1)
     """
     return max(1, min(MAX_CHUNK, math.ceil(remaining / (4 * IN_FLIGHT * max(workers, 1)))))
 
