@@ -243,3 +243,16 @@ def test_shipped_example_studies_load_and_are_not_problem_examples() -> None:
         assert load_study(file).size > 0
     assert not any(name.startswith("demo-") for name in hexdesign.example_names())
     assert textwrap.dedent(GOOD) == GOOD
+
+
+def test_the_library_says_how_to_install_the_extra(monkeypatch: pytest.MonkeyPatch) -> None:
+    import hexdesign
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(
+        importlib.util,
+        "find_spec",
+        lambda name, *a, **k: None if name == "pyarrow" else real(name, *a, **k),
+    )
+    with pytest.raises(ImportError, match=r"needs pyarrow: pip install 'hexdesign\[study\]'"):
+        hexdesign.study({"problem": {"example": "demo"}}, executor="inline")

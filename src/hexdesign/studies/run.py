@@ -38,6 +38,16 @@ def as_study(value: Study | str | os.PathLike[str] | Mapping[str, Any]) -> Study
     )
 
 
+def _require(*modules: str) -> None:
+    import importlib.util
+
+    missing = [m for m in modules if importlib.util.find_spec(m) is None]
+    if missing:
+        raise ImportError(
+            f"hexdesign.study needs {', '.join(missing)}: pip install 'hexdesign[study]'"
+        )
+
+
 def auto_chunk(remaining: int, workers: int) -> int:
     """Variants per task: about ``IN_FLIGHT`` tasks per worker, 1 to :data:`MAX_CHUNK`.
 
@@ -93,6 +103,7 @@ def study(
     ResultsMismatchError
         When ``out`` holds another study's results (nothing is written).
     """
+    _require("pandas", "pyarrow")
     the_study = as_study(spec)
     if chunk_size is not None and chunk_size < 1:
         raise ValueError(f"chunk_size: expected an integer >= 1, got {chunk_size!r}")
