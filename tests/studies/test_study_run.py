@@ -191,3 +191,39 @@ def test_criterion_at_the_deepest_design_is_the_public_index(inline_table) -> No
     )
     assert row["criterion"] == expected.dexterity.value
     assert math.isfinite(row["criterion"]) and row["criterion"] >= 1.0
+
+
+def _forkserver_children() -> set[int]:
+    import psutil
+
+    out = set()
+    for child in psutil.Process().children(recursive=True):
+        try:
+            if "forkserver" in " ".join(child.parent().cmdline()):
+                out.add(child.pid)
+        except psutil.Error:
+            pass
+    return out
+
+
+def test_a_local_worker_killed_in_mid_study_is_replaced(tmp_path: Path, inline_table) -> None:
+    import os
+    import signal
+
+    pytest.importorskip("psutil")
+    others = _forkserver_children()  # workers of other pools (the shared fixture's)
+    killed: list[int] = []
+
+    def kill_once(done: int, total: int) -> None:
+        if done >= 2 and not killed:
+            ours = sorted(_forkserver_children() - others)
+            assert ours, "no worker process of the study's own pool found"
+            killed.append(ours[0])
+            os.kill(ours[0], signal.SIGKILL)
+
+    table = hexdesign.study(
+        small_study(), workers=2, chunk_size=1, out=tmp_path / "o", progress=kill_once
+    )
+    assert killed
+    pd.testing.assert_frame_equal(table, inline_table, check_exact=True)
+    assert pd.read_csv(tmp_path / "o" / "results.csv")["variant"].tolist() == list(range(12))
