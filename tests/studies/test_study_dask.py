@@ -70,3 +70,17 @@ def test_a_worker_killed_in_mid_study_loses_and_duplicates_nothing(inline_table,
     csv = pd.read_csv(out / "results.csv")
     assert csv["variant"].tolist() == list(range(20))
     assert (table["status"] != "failed").sum() == 15  # only the 5 invalid strokes failed
+
+
+def test_the_cli_runs_on_a_scheduler_address(dask_client, inline_table, tmp_path: Path, capsys) -> None:
+    import yaml
+
+    from hexdesign.cli import main
+
+    study = tmp_path / "study.yaml"
+    study.write_text(yaml.safe_dump(small_study(), sort_keys=False))
+    address = dask_client.scheduler.address
+    out = tmp_path / "o"
+    assert main(["study", str(study), "--out", str(out), "--scheduler", address, "--no-report"]) == 0
+    assert "12 variants: 2 empty, 3 failed, 7 ok" in capsys.readouterr().out
+    pd.testing.assert_frame_equal(pd.read_parquet(out / "results.parquet"), inline_table)
