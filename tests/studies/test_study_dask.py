@@ -72,7 +72,9 @@ def test_a_worker_killed_in_mid_study_loses_and_duplicates_nothing(inline_table,
     assert (table["status"] != "failed").sum() == 15  # only the 5 invalid strokes failed
 
 
-def test_the_cli_runs_on_a_scheduler_address(dask_client, inline_table, tmp_path: Path, capsys) -> None:
+def test_the_cli_runs_on_a_scheduler_address(
+    dask_client, inline_table, tmp_path: Path, capsys
+) -> None:
     import yaml
 
     from hexdesign.cli import main
@@ -81,6 +83,8 @@ def test_the_cli_runs_on_a_scheduler_address(dask_client, inline_table, tmp_path
     study.write_text(yaml.safe_dump(small_study(), sort_keys=False))
     address = dask_client.scheduler.address
     out = tmp_path / "o"
-    assert main(["study", str(study), "--out", str(out), "--scheduler", address, "--no-report"]) == 0
+    assert (
+        main(["study", str(study), "--out", str(out), "--scheduler", address, "--no-report"]) == 0
+    )
     assert "12 variants: 2 empty, 3 failed, 7 ok" in capsys.readouterr().out
     pd.testing.assert_frame_equal(pd.read_parquet(out / "results.parquet"), inline_table)
