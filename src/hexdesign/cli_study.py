@@ -297,16 +297,13 @@ def _write_synthesis(result: Any, out: Path) -> list[Path]:
 
     import hexdesign
 
-    from .output import write_atomic
-
     out.mkdir(parents=True, exist_ok=True)
     written = [out / "synthesis.json"]
-    write_atomic(str(written[0]), json.dumps(result.to_dict(), indent=2) + "\n")
+    _write_atomic(written[0], json.dumps(result.to_dict(), indent=2) + "\n")
     if result.problem is not None:
         path = out / "best-problem.yaml"
-        write_atomic(
-            str(path),
-            yaml.safe_dump(hexdesign.problem_to_dict(result.problem), sort_keys=False),
+        _write_atomic(
+            path, yaml.safe_dump(hexdesign.problem_to_dict(result.problem), sort_keys=False)
         )
         written.append(path)
     if result.found:
@@ -321,6 +318,15 @@ def _write_synthesis(result: Any, out: Path) -> list[Path]:
         files = hexdesign.write_report(report, out / "best-report")
         written.append(files[0])
     return written
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to a temporary name beside ``path``, then rename it (whole or absent)."""
+    import os
+
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
 
 
 def _print_synthesis(result: Any, the_study: Any) -> None:
