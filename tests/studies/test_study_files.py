@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import importlib.util
-import textwrap
 from pathlib import Path
 
 import pytest
@@ -242,7 +241,6 @@ def test_shipped_example_studies_load_and_are_not_problem_examples() -> None:
     for file in files:
         assert load_study(file).size > 0
     assert not any(name.startswith("demo-") for name in hexdesign.example_names())
-    assert textwrap.dedent(GOOD) == GOOD
 
 
 def test_the_library_says_how_to_install_the_extra(monkeypatch: pytest.MonkeyPatch) -> None:

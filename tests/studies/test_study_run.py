@@ -227,3 +227,21 @@ def test_a_local_worker_killed_in_mid_study_is_replaced(tmp_path: Path, inline_t
     assert killed
     pd.testing.assert_frame_equal(table, inline_table, check_exact=True)
     assert pd.read_csv(tmp_path / "o" / "results.csv")["variant"].tolist() == list(range(12))
+
+
+def test_criterion_at_the_optimum_is_optimize_design() -> None:
+    spec = {
+        "problem": {"example": "demo"},
+        "parameters": {"rho_max": {"path": "legs[*].rho_max", "values": [52.0]}},
+        "criterion": {"name": "velocity", "at": "optimum", "margin": 0.5, "samples": 5},
+    }
+    row = hexdesign.study(spec, executor="inline").iloc[0]
+    study = parse_study(spec)
+    problem = hexdesign.studies.build_problem(study, {"rho_max": 52.0})
+    best = hexdesign.optimize_design(problem, "velocity", samples=5, margin=0.5)
+    assert (row["criterion"], row["criterion_R1"], row["criterion_r1"]) == (
+        best.value,
+        best.R1,
+        best.r1,
+    )
+    assert row["status"] == "ok" and row["criterion"] > 0
