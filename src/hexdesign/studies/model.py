@@ -710,7 +710,7 @@ def _validate(data: object, *, source: str, root: yaml.Node | None, folder: Path
     def fail(message: str, *loc: str | int, key: bool = False) -> StudyError:
         return _error(message, source=source, root=root, loc=loc, key=key)
 
-    problem = _base_problem(schema.problem, data.get("problem"), folder, fail)
+    problem = _base_problem(schema.problem, folder, fail)
     parameters = []
     for name, spec in schema.parameters.items():
         if not name.isidentifier() or name in _RESERVED:
@@ -859,7 +859,7 @@ def _check_sampling(parameters: Sequence[Parameter], sampling: Sampling, fail: A
                 )
 
 
-def _base_problem(value: Any, raw: Any, folder: Path, fail: Any) -> dict[str, Any]:
+def _base_problem(value: Any, folder: Path, fail: Any) -> dict[str, Any]:
     """The base problem's normalised mapping."""
     if isinstance(value, str):
         path = Path(value)

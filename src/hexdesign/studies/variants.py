@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import copy
 import itertools
-import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -134,7 +133,3 @@ def build_problem(study: Study, variant: Mapping[str, Any]) -> Any:
         When the combination is not a valid problem (``rho_max <= rho_min``, ...).
     """
     return hexdesign.parse_problem(problem_mapping(study, variant), source="variant")
-
-
-def _finite_or_nan(x: float | None) -> float:
-    return math.nan if x is None or not math.isfinite(x) else float(x)
