@@ -64,6 +64,8 @@ _LAZY = {
     "Joints": "model.problem",
     "Interference": "model.problem",
     "Window": "model.problem",
+    "study": "studies",
+    "synthesize": "studies",
     "HexdesignError": "model.errors",
     "ProblemError": "model.errors",
     "ProblemTooLargeError": "model.errors",
@@ -103,6 +105,8 @@ __all__ = [
     "problem_to_dict",
     "save_problem",
     "singularity_free_region",
+    "study",
+    "synthesize",
     "to_geojson",
     "workspace_cut",
     "write_report",
@@ -137,6 +141,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from hexdesign.outputs.geojson import to_geojson
     from hexdesign.outputs.report import make_report, write_report
     from hexdesign.regions import KindRegion, Regions, allowable_region
+    from hexdesign.studies import study, synthesize
 
 
 #: Module paths of hexdesign 0.1, before the packages: each still imports, as the

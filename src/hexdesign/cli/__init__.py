@@ -42,6 +42,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "hexdesign.cli.report",
     "hexdesign.cli.figures",
     "hexdesign.cli.optimize",
+    "hexdesign.cli.study",
     "hexdesign.explore.command",
 )
 
