@@ -88,9 +88,10 @@ def _stats(xs: list[float]) -> dict[str, Any]:
     }
 
 
-def _value(i: int) -> float:
-    # Distinct strokes between 46 and 52 length units: the region is never empty.
-    return round(46.0 + (i * 0.61) % 6.0, 4)
+def _value(rho_max: float, i: int) -> float:
+    """The ``i``-th stroke tried: distinct values from 97 % to 103 % of the problem's own
+    ``rho_max`` (the region is never empty), on the slider's 0.1 steps."""
+    return round(rho_max * (0.97 + 0.01 * ((i * 0.61) % 6.0)), 1)
 
 
 def run(repeats: int, screenshots: Path | None) -> dict[str, Any]:
@@ -101,6 +102,7 @@ def run(repeats: int, screenshots: Path | None) -> dict[str, Any]:
     from hexdesign.explore.server import create_app, start_in_thread
 
     problem = hexdesign.example_problem("demo")
+    rho_max = max(leg.rho_max for leg in problem.legs)
     samples: list[dict[str, Any]] = []
     with (
         tempfile.TemporaryDirectory(prefix="hexdesign-explore-bench-") as out,
@@ -114,16 +116,16 @@ def run(repeats: int, screenshots: Path | None) -> dict[str, Any]:
         page.goto(server.url)
         page.wait_for_function("window.__explore && window.__explore.detailsDrawn.gen >= 1")
         for i in range(3):  # warm-up: imports, JIT, caches of the browser
-            page.evaluate(_MOVE, _value(1000 + i))
+            page.evaluate(_MOVE, _value(rho_max, 1000 + i))
         for i in range(repeats):
-            sample = page.evaluate(_MOVE, _value(i))
+            sample = page.evaluate(_MOVE, _value(rho_max, i))
             if sample["drawn"] != sample["gen"]:
                 raise RuntimeError(
                     f"run {i}: the page drew generation {sample['drawn']}, not {sample['gen']}"
                 )
             samples.append(sample)
         if screenshots is not None:
-            _screenshots(page, screenshots)
+            _screenshots(page, screenshots, problem)
         browser.close()
 
     # The baseline: the same computation in this process, on the same problems.
@@ -132,14 +134,15 @@ def run(repeats: int, screenshots: Path | None) -> dict[str, Any]:
     for i in range(-1, repeats):
         body = copy.deepcopy({"problem": data})
         for leg in body["problem"]["legs"]:
-            leg["rho_max"] = _value(i + 2000 if i < 0 else i) + 1e-7  # not in the server's cache
+            leg["rho_max"] = _value(rho_max, i + 2000 if i < 0 else i) + 1e-7  # not cached
         t0 = time.perf_counter()
         compute.region(body)
         if i >= 0:
             direct.append(1000.0 * (time.perf_counter() - t0))
     region = _stats([s["region"] for s in samples])
     return {
-        "case": "demo, rho_max of every leg moved (46 to 52)",
+        "case": f"demo, rho_max of every leg moved ({_value(rho_max, 0):g} to "
+        f"{round(rho_max * 1.03, 1):g} {problem.units or 'length units'})",
         "repeats": repeats,
         "target_ms": TARGET_MS,
         "input_to_region_ms": region,
@@ -158,19 +161,28 @@ def run(repeats: int, screenshots: Path | None) -> dict[str, Any]:
     }
 
 
-def _screenshots(page: Any, folder: Path) -> None:
+def _screenshots(page: Any, folder: Path, problem: Any) -> None:
     """The documentation's screenshots of the demo (docs/explore.md shows them)."""
+    import hexdesign
+
     folder.mkdir(parents=True, exist_ok=True)
-    page.evaluate(_MOVE, 50.0)  # back to the demo's strokes
+    leg = problem.legs[2]
+    page.evaluate(_MOVE, leg.rho_max)  # back to the demo's strokes
     page.click("#zoom-fit")
     page.click("#inspect-best")
     page.wait_for_function("() => window.__explore.checked >= 1")
     page.screenshot(path=str(folder / "explore-overview.png"))
-    # Zoomed on the whole robot's region; an invalid design clicked, its worst pose.
-    page.evaluate(_ZOOM, [0.7, 1.5])
+    # Zoomed on the whole robot's region; an invalid design clicked, its worst pose: just
+    # right of the region, at a tenth of its height.
+    bounds = hexdesign.allowable_region(problem).bounds
+    assert bounds is not None
+    bad = (1.02 * bounds[2], bounds[1] + 0.1 * (bounds[3] - bounds[1]))
+    assert not hexdesign.check_design(problem, *bad).valid
+    page.evaluate(_ZOOM, [0.7, 0.03 * (bounds[2] - bounds[0])])
     x, y = page.evaluate(
-        """() => { const v = window.__explore.S.view, box = document.getElementById('plane').getBoundingClientRect();
-                   return [box.left + v.tx + v.k * 41.5, box.top + v.ty - v.k * 12.0]; }"""
+        """([R1, r1]) => { const v = window.__explore.S.view, box = document.getElementById('plane').getBoundingClientRect();
+                   return [box.left + v.tx + v.k * R1, box.top + v.ty - v.k * r1]; }""",
+        list(bad),
     )
     page.mouse.click(x, y)
     page.wait_for_function("() => window.__explore.checked >= 2")
@@ -181,7 +193,7 @@ def _screenshots(page: Any, folder: Path) -> None:
     page.screenshot(
         path=str(folder / "explore-error.png"), clip={"x": 0, "y": 0, "width": 1500, "height": 560}
     )
-    page.locator('[data-path="legs[2].rho_max"]').fill("50")
+    page.locator('[data-path="legs[2].rho_max"]').fill(f"{leg.rho_max:g}")
     page.locator(".field-error").wait_for(state="detached")
     # Joint limits: the paper's pyramid at the base joints, tilted by 4 degrees.
     page.locator("#example").select_option("merlet-pyramid")

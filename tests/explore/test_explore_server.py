@@ -49,7 +49,7 @@ def test_region_is_allowable_region_of_the_edited_problem(
     client: Any, demo: dict[str, Any]
 ) -> None:
     for leg in demo["legs"]:
-        leg["rho_max"] = 44.5
+        leg["rho_max"] = 0.97 * leg["rho_max"]  # shorter strokes
     answer = _post(client, "/api/region", {"problem": demo})
     assert answer.status_code == 200
     data = answer.json()
@@ -63,6 +63,7 @@ def test_region_is_allowable_region_of_the_edited_problem(
     )
     assert data["inner_area"] == inner.area <= data["area"]
     assert data["window"] == {"R1": list(expected.window.R1), "r1": list(expected.window.r1)}
+    assert data["units"] == hexdesign.parse_problem(demo).units == demo["units"]
 
 
 def test_tolerance_is_passed_on(client: Any, demo: dict[str, Any]) -> None:
@@ -75,8 +76,14 @@ def test_tolerance_is_passed_on(client: Any, demo: dict[str, Any]) -> None:
 def test_details_are_best_design_and_attribution(client: Any, demo: dict[str, Any]) -> None:
     data = _post(client, "/api/details", {"problem": demo}).json()
     choice = hexdesign.best_design(hexdesign.parse_problem(demo))
-    assert data["design"]["R1"] == choice.R1 and data["design"]["r1"] == choice.r1
-    assert data["design"]["tolerance"] == choice.tolerance and data["design"]["verified"]
+    assert choice.buildable and choice.best is not None
+    design = data["design"]
+    assert design["R1"] == choice.R1 > 0 and design["r1"] == choice.r1 > 0
+    assert design["plane"] == [choice.best.R1, choice.best.r1]
+    assert design["turned"] == {"base": choice.turned[0], "platform": choice.turned[1]}
+    assert design["tolerance"] == choice.tolerance and design["condition"] == choice.condition
+    assert design["verified"] and design["buildable"]
+    assert data["design_requirement"] == choice.requirement == ""
     points = data["attribution"]["points"]
     assert len(points) >= compute.ATTRIBUTION_SAMPLES * 0.9
     legs = {p[2] for p in points}
@@ -175,7 +182,8 @@ def test_problem_size_is_bounded(out_dir: Path, demo: dict[str, Any], client_cla
     TestClient = client_class
 
     app = create_app(hexdesign.example_problem("demo"), out_dir, max_sets=100)
-    demo["trajectories"][0]["path"] = [[0, 0, 20 + 0.01 * k] for k in range(20)]
+    x, y, z = demo["trajectories"][0]["path"][0]
+    demo["trajectories"][0]["path"] = [[x, y, z + 0.01 * k] for k in range(20)]
     with TestClient(app) as c:
         for url in ("/api/region", "/api/export/geojson", "/api/export/report"):
             answer = _post(c, url, {"problem": demo})
@@ -209,7 +217,10 @@ def test_generations_drop_work_overtaken_while_it_ran() -> None:
 def test_check_is_check_design(client: Any, demo: dict[str, Any]) -> None:
     problem = hexdesign.parse_problem(demo)
     choice = hexdesign.best_design(problem)
-    for R1, r1 in ((choice.R1, choice.r1), (12.0, 40.0)):
+    bounds = hexdesign.allowable_region(problem).bounds
+    assert bounds is not None
+    outside = (1.05 * bounds[2], bounds[1] + 0.1 * (bounds[3] - bounds[1]))  # right of the region
+    for R1, r1 in ((choice.R1, choice.r1), outside):
         answer = _post(client, "/api/check", {"problem": demo, "R1": R1, "r1": r1})
         assert answer.status_code == 200
         data = answer.json()
@@ -225,7 +236,9 @@ def test_check_is_check_design(client: Any, demo: dict[str, Any]) -> None:
         a0 = robot["base"][0]
         assert math.isclose(math.hypot(a0[0], a0[1]), R1) and a0[2] == 0.0
     assert (
-        _post(client, "/api/check", {"problem": demo, "R1": 12.0, "r1": 40.0}).json()["valid"]
+        _post(client, "/api/check", {"problem": demo, "R1": outside[0], "r1": outside[1]}).json()[
+            "valid"
+        ]
         is False
     )
     bad = _post(client, "/api/check", {"problem": demo, "R1": "x", "r1": 1})
@@ -233,8 +246,9 @@ def test_check_is_check_design(client: Any, demo: dict[str, Any]) -> None:
 
 
 def test_export_yaml_loads_back_unchanged(client: Any, demo: dict[str, Any], out_dir: Path) -> None:
-    demo["legs"][0]["rho_max"] = 47.25
-    demo["trajectories"][0]["path"].append([1.5, -2.0, 22.0])
+    demo["legs"][0]["rho_max"] += 2.25
+    x, y, z = demo["trajectories"][0]["path"][-1]
+    demo["trajectories"][0]["path"].append([x + 1.5, y - 2.0, z + 2.0])
     answer = _post(client, "/api/export/yaml", {"problem": demo})
     assert answer.status_code == 200
     assert answer.headers["x-written-to"] == "problem.yaml"
@@ -312,16 +326,29 @@ def test_a_newer_edit_drops_the_slow_one(live_server: str, demo: dict[str, Any])
     import threading
 
     slow = copy.deepcopy(demo)
-    slow["trajectories"][0]["path"] = [[0.01 * k, 0.01 * k, 20.0] for k in range(400)]
+    # Twelve spirals of 130 points around the demo's working height, each at its own
+    # orientation, at a fine tolerance: about two seconds of computing (the demo's
+    # straight paths take milliseconds).
+    z = demo["trajectories"][0]["path"][0][2]
+    slow["trajectories"] = [
+        {
+            "orientation": [10.0 * j, 3.0 * j, -10.0 * j],
+            "path": [
+                [0.1 * k * math.cos(0.37 * k + j), 0.1 * k * math.sin(0.37 * k + j), z + 0.05 * k]
+                for k in range(130)
+            ],
+        }
+        for j in range(12)
+    ]
     url = live_server + "api/region"
     status: dict[str, int] = {}
     first = threading.Thread(
         target=lambda: status.update(
-            slow=_send(url, {"problem": slow, "client": "t", "generation": 1})
+            slow=_send(url, {"problem": slow, "tolerance": 1e-6, "client": "t", "generation": 1})
         )
     )
     first.start()
-    time.sleep(0.3)  # the slow one computes (about a second)
+    time.sleep(0.3)  # the slow one computes
     status["fast"] = _send(url, {"problem": demo, "client": "t", "generation": 2})
     first.join()
     assert status == {"slow": 409, "fast": 200}

@@ -300,7 +300,8 @@ def initial_state(problem: Problem, *, max_sets: int = DEFAULT_MAX_SETS) -> dict
 def region(body: object, *, max_sets: int = DEFAULT_MAX_SETS) -> dict[str, Any]:
     """The regions of the edited problem: what the plane redraws first.
 
-    Returns a mapping with ``window``, ``area`` (of the whole robot's plain region,
+    Returns a mapping with ``units`` (the problem's length unit, None when it has
+    none), ``window``, ``area`` (of the whole robot's plain region,
     squared length units), ``common``, ``legs`` (GeoJSON geometries in (R1, r1)),
     ``inner`` (the guaranteed inner bound) and its area, ``kinds`` (each kind's area
     for the whole robot), ``empty_reason``, ``leg_reasons`` and ``compute_ms`` (the
@@ -313,6 +314,7 @@ def region(body: object, *, max_sets: int = DEFAULT_MAX_SETS) -> dict[str, Any]:
     inner = _regions(problem, tolerance, max_sets, bound="inner", window=plain.window)
     summary = plain.summary()
     return {
+        "units": problem.units,
         "window": summary["window"],
         "area": plain.area,
         "inner_area": inner.area,
@@ -332,13 +334,22 @@ def region(body: object, *, max_sets: int = DEFAULT_MAX_SETS) -> dict[str, Any]:
 
 
 def details(body: object, *, max_sets: int = DEFAULT_MAX_SETS) -> dict[str, Any]:
-    """The deepest design of the edited problem and which constraint bounds the region where.
+    """The design to build for the edited problem and which constraint bounds the region where.
 
-    Returns ``design`` (:func:`hexdesign.best_design`: ``R1``, ``r1``, the tolerance
-    radius, whether it was verified; None for an empty region), ``attribution``
+    Returns ``design`` (:func:`hexdesign.best_design` with its default, buildable
+    requirements, as ``hexdesign design`` chooses it; None when no design meets
+    them): ``R1``, ``r1`` (the radii to build, positive), ``plane`` (the design's
+    point in the regions' (R1, r1) plane, where the page marks it: ``[-R1, r1]``
+    etc. when attachments are turned by 180 degrees), ``turned``, the tolerance
+    radius, ``condition``, whether it was verified and buildable; then
+    ``design_empty_reason`` and ``design_requirement`` (the requirement that
+    leaves no design, or ""), ``attribution``
     (:func:`hexdesign.design.attribution.boundary_attribution`: ``points`` as rows ``[R1, r1,
     leg (0 for the window's edge), kind, constraint]`` and ``shares``) and
     ``compute_ms``. The regions come from the cache :func:`region` filled.
+
+    This is the slow answer (the buildable design's search, about half a second on
+    the demo): the page asks for it after the region is drawn, in its own channel.
     """
     from hexdesign.design.attribution import boundary_attribution
     from hexdesign.design.choice import best_design
@@ -351,18 +362,23 @@ def details(body: object, *, max_sets: int = DEFAULT_MAX_SETS) -> dict[str, Any]
     choice = best_design(problem, regions=inner)
     attribution = boundary_attribution(plain, samples=ATTRIBUTION_SAMPLES)
     design = None
-    if choice.found and choice.best is not None:
+    if choice.found and choice.best is not None and choice.R1 is not None and choice.r1 is not None:
         best = choice.best
         design = {
-            "R1": best.R1,
-            "r1": best.r1,
+            "R1": choice.R1,
+            "r1": choice.r1,
+            "plane": [best.R1, best.r1],
+            "turned": {"base": choice.turned[0], "platform": choice.turned[1]},
             "tolerance": best.tolerance,
+            "condition": _finite(choice.condition),
             "verified": choice.verified,
+            "buildable": choice.buildable,
             "parts": len(choice.parts),
         }
     return {
         "design": design,
         "design_empty_reason": choice.empty_reason,
+        "design_requirement": choice.requirement,
         "attribution": {
             "points": [
                 [float(p[0]), float(p[1]), int(leg), kind, constraint]

@@ -8,9 +8,10 @@ const LEG_COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c
   "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"];
 const KIND_SHAPES = { length: "circle", joints: "square", interference: "diamond", window: "dot" };
 const KIND_UNITS = { length: "length", joints: "deg", interference: "length", singularity: "" };
-const KNOWN_KEYS = new Set(["name", "euler", "legs", "trajectories", "joints", "interference", "window"]);
+const KNOWN_KEYS = new Set(["name", "units", "euler", "legs", "trajectories", "joints", "interference", "window"]);
 const NUMBER_RE = /^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$/;
 const SVGNS = "http://www.w3.org/2000/svg";
+const DETAILS_DELAY_MS = 120;  // the design is asked for once edits pause this long
 
 const S = {
   problem: null,          // the edited problem mapping (numbers typed badly stay strings)
@@ -22,6 +23,7 @@ const S = {
   gen: 0,                 // edit counter: the generation of region/details requests
   checkGen: 0,
   aborts: {},             // channel -> AbortController of the request in flight
+  detailsTimer: null,     // the pending request for the design (see requestRegion)
   region: null, details: null, check: null,
   selected: null,         // [R1, r1] of the design inspected
   view: null, userView: false,
@@ -80,6 +82,12 @@ function parseNumber(text) {
   return NUMBER_RE.test(t) && isFinite(Number(t)) ? Number(t) : text;
 }
 function clone(x) { return JSON.parse(JSON.stringify(x)); }
+// The problem's length unit (its `units:`): as the server read it for what it computed
+// (the plane), else as edited (the controls); "length units" without one.
+function lengthUnit({ computed = true } = {}) {
+  const u = computed && S.region ? S.region.units : S.problem && S.problem.units;
+  return typeof u === "string" && u.trim() ? u.trim() : "length units";
+}
 
 // ------------------------------------------------------------------ requests
 
@@ -129,8 +137,11 @@ async function requestRegion(gen) {
     window.__explore.drawLog.push(gen);
     if (window.__explore.drawLog.length > 100) window.__explore.drawLog.shift();
   });
-  requestDetails(gen, body);
   if (S.selected) requestCheck(S.selected[0], S.selected[1], { keepPose: true });
+  // The design (a search of about half a second) is a second request: it never delays
+  // this redraw, and while a slider moves only the last stop asks for it.
+  clearTimeout(S.detailsTimer);
+  S.detailsTimer = setTimeout(() => requestDetails(gen, body), DETAILS_DELAY_MS);
 }
 
 async function requestDetails(gen, body) {
@@ -239,6 +250,7 @@ function buildControls() {
 
   const head = section("Problem");
   head.append(el("div", { class: "row" }, el("span", { class: "label", text: "name" }), textInput(["name"])));
+  head.append(el("div", { class: "row" }, el("span", { class: "label", text: "units" }), textInput(["units"])));
   head.append(el("div", { class: "row" }, el("span", { class: "label", text: "Euler angles" }), textInput(["euler"])));
   head.append(el("div", { class: "hint", text: "orientations are [psi, theta, phi] in degrees, read with this scipy sequence" }));
   box.append(head);
@@ -259,7 +271,7 @@ function buildControls() {
 function strokesSection() {
   const sec = section("Strokes");
   const legs = S.problem.legs;
-  sec.append(el("div", { class: "hint", text: "leg lengths rho_min to rho_max (length units); the sliders set every leg" }));
+  sec.append(el("div", { class: "hint", text: `leg lengths rho_min to rho_max (${lengthUnit({ computed: false })}); the sliders set every leg` }));
   for (const key of ["rho_min", "rho_max"]) {
     const values = legs.map((l) => Number(l[key])).filter(isFinite);
     const top = Math.max(10, ...legs.map((l) => Number(l.rho_max)).filter(isFinite)) * 2;
@@ -382,7 +394,7 @@ function vector(path, onchange = null) {
 
 function motionsSection() {
   const sec = section("Trajectories");
-  sec.append(el("div", { class: "hint", text: "platform-centre paths (length units) at a constant orientation [psi, theta, phi] (degrees); consecutive points are segments" }));
+  sec.append(el("div", { class: "hint", text: `platform-centre paths (${lengthUnit({ computed: false })}) at a constant orientation [psi, theta, phi] (degrees); consecutive points are segments` }));
   sec.append(generic(S.problem.trajectories, ["trajectories"]));
   return sec;
 }
@@ -562,9 +574,9 @@ function drawAxes() {
   }
   axes.append(svg("path", { d: `M${x0} ${y0}V${y1}H${x1}`, fill: "none" }));
   const tx = svg("text", { x: (x0 + x1) / 2, y: plane.h - 8, "text-anchor": "middle", class: "title" });
-  tx.textContent = "R1, base radius (length units)";
+  tx.textContent = `R1, base radius (${lengthUnit()})`;
   const ty = svg("text", { x: 14, y: (y0 + y1) / 2, "text-anchor": "middle", class: "title", transform: `rotate(-90 14 ${(y0 + y1) / 2})` });
-  ty.textContent = "r1, platform radius (length units)";
+  ty.textContent = `r1, platform radius (${lengthUnit()})`;
   axes.append(tx, ty);
 }
 
@@ -608,11 +620,14 @@ function drawDetails() {
   const button = document.getElementById("inspect-best");
   if (d.design) {
     best.innerHTML = "";
-    best.append(`deepest design R1 = ${fmt(d.design.R1, 5)}, r1 = ${fmt(d.design.r1, 5)}, tolerance ${fmt(d.design.tolerance, 3)} `,
+    const u = lengthUnit(), t = d.design.turned;
+    const turned = t.base || t.platform
+      ? ` (built with the ${[t.base ? "base" : "", t.platform ? "platform" : ""].filter(Boolean).join(" and ")} attachments turned by 180°)` : "";
+    best.append(`design to build R1 = ${fmt(d.design.R1, 5)} ${u}, r1 = ${fmt(d.design.r1, 5)} ${u}${turned}, tolerance ${fmt(d.design.tolerance, 3)} ${u}, condition ${fmt(d.design.condition, 3)} `,
       el("span", { class: d.design.verified ? "muted" : "neg", text: d.design.verified ? "(verified by check)" : "(FAILED its check: a bug)" }));
     button.disabled = false;
   } else {
-    best.textContent = `no design: ${d.design_empty_reason}`;
+    best.textContent = `no buildable design: ${d.design_empty_reason}`;
     button.disabled = true;
   }
   const shares = document.getElementById("shares");
@@ -651,8 +666,9 @@ function drawOverlay() {
     }
   }
   if (d && d.design) {
-    circle.setAttribute("cx", d.design.R1); circle.setAttribute("cy", d.design.r1); circle.setAttribute("r", d.design.tolerance);
-    const [px, py] = plane.toScreen(d.design.R1, d.design.r1);
+    const [x, y] = d.design.plane;  // where the design lies in the regions' plane
+    circle.setAttribute("cx", x); circle.setAttribute("cy", y); circle.setAttribute("r", d.design.tolerance);
+    const [px, py] = plane.toScreen(x, y);
     g.append(svg("path", { d: `M${px - 6} ${py}H${px + 6}M${px} ${py - 6}V${py + 6}`, stroke: "#c0580a", "stroke-width": 2, id: "best-marker" }));
   } else circle.setAttribute("r", 0);
   if (S.selected) {
@@ -674,7 +690,7 @@ function drawLegend() {
   const legs = el("div", {}, "legs ");
   S.region.legs.forEach((_, i) => legs.append(el("span", { class: "swatch", style: `background:${LEG_COLOURS[i % 10]}`, title: `leg ${i + 1}` })));
   box.append(legs);
-  box.append(el("div", {}, sw({ d: "M8 1V9M4 5H12", stroke: "#c0580a", "stroke-width": 2, fill: "none" }, "path"), "deepest design, tolerance circle"));
+  box.append(el("div", {}, sw({ d: "M8 1V9M4 5H12", stroke: "#c0580a", "stroke-width": 2, fill: "none" }, "path"), "design to build (buildable, deepest), tolerance circle"));
   box.append(el("div", { class: "muted", text: "boundary marks: ● length ■ joints ◆ interference, in the leg's colour" }));
 }
 
@@ -748,7 +764,8 @@ function drawVerdict(keepPose) {
   const table = document.getElementById("leg-margins");
   table.replaceChildren();
   const head = el("tr", {}, el("th", { text: "leg" }));
-  for (const k of c.kinds) head.append(el("th", { text: `${k}${KIND_UNITS[k] ? " (" + KIND_UNITS[k] + ")" : ""}` }));
+  const unit = (k) => (KIND_UNITS[k] === "length" ? lengthUnit() : KIND_UNITS[k]);
+  for (const k of c.kinds) head.append(el("th", { text: `${k}${unit(k) ? " (" + unit(k) + ")" : ""}` }));
   table.append(head);
   c.legs.forEach((row, i) => {
     const tr = el("tr", {}, el("td", {}, el("span", { class: "swatch", style: `background:${LEG_COLOURS[i % 10]}` }), String(i + 1)));
@@ -894,7 +911,7 @@ function setupRobot() {
   };
   document.getElementById("inspect-best").onclick = () => {
     const d = S.details && S.details.design;
-    if (d) requestCheck(d.R1, d.r1);
+    if (d) requestCheck(d.plane[0], d.plane[1]);
   };
 }
 
