@@ -6,7 +6,10 @@ slider to a new value (a new problem each time: no cache helps) and the page rep
 with ``performance.now()``, when the frame showing the new region has been painted
 (``__explore.drawn``) and when the deepest design and the boundary's attribution that
 follow it have been (``__explore.detailsDrawn``). The latency is that time minus the
-time of the input event. Median of ``--repeats`` runs after three warm-up runs.
+time of the input event. Median of ``--repeats`` runs after three warm-up runs. The
+strokes tried are 97 % to 103 % of the demo's own ``rho_max``. The region is timed
+again while the design of the edit before is computing on the server (the design, a
+search of about half a second, is a second request that must not delay the region).
 
 The baseline, in the same run: the server's own computing time for the region
 (``compute_ms`` of the same requests), and :func:`hexdesign.explore.compute.region`
@@ -61,6 +64,29 @@ _MOVE = """async (v) => {
             server_details: X.S.details.compute_ms, area: X.S.region.area};
 }"""
 
+# The same while the design of the edit before is being computed on the server: the
+# first move's region is drawn, its design requested (after the page's pause), then
+# the second move is timed to its region; the design's search must not delay it.
+_MOVE_WHILE_DESIGNING = """async ([v1, v2]) => {
+    const X = window.__explore, s = document.querySelector('#all-rho_max');
+    const wait = (cond) => new Promise((done) => {
+        const tick = () => (cond() ? done() : setTimeout(tick, 2));
+        tick();
+    });
+    s.value = String(v1);
+    s.dispatchEvent(new Event('input', {bubbles: true}));
+    const g1 = X.S.gen;
+    await wait(() => X.drawn.gen >= g1);
+    await new Promise((done) => setTimeout(done, 250));  // its design is computing now
+    const t0 = performance.now();
+    s.value = String(v2);
+    s.dispatchEvent(new Event('input', {bubbles: true}));
+    const g = X.S.gen;
+    await wait(() => X.drawn.gen >= g);
+    const region = X.drawn.t - t0, server = X.S.region.compute_ms;
+    await wait(() => X.detailsDrawn.gen >= g);
+    return {region, gen: g, drawn: X.drawn.gen, server};
+}"""
 
 # Zoom on the whole robot's region: a fraction of the plot, offset to the right (R1 units).
 _ZOOM = """([fraction, shift]) => {
@@ -124,6 +150,13 @@ def run(repeats: int, screenshots: Path | None) -> dict[str, Any]:
                     f"run {i}: the page drew generation {sample['drawn']}, not {sample['gen']}"
                 )
             samples.append(sample)
+        busy: list[dict[str, Any]] = []
+        for i in range(repeats):
+            pair = [_value(rho_max, 3000 + 2 * i), _value(rho_max, 3001 + 2 * i)]
+            sample = page.evaluate(_MOVE_WHILE_DESIGNING, pair)
+            if sample["drawn"] != sample["gen"]:
+                raise RuntimeError(f"run {i}: the page drew {sample['drawn']}, not {sample['gen']}")
+            busy.append(sample)
         if screenshots is not None:
             _screenshots(page, screenshots, problem)
         browser.close()
@@ -147,6 +180,7 @@ def run(repeats: int, screenshots: Path | None) -> dict[str, Any]:
         "target_ms": TARGET_MS,
         "input_to_region_ms": region,
         "input_to_design_and_attribution_ms": _stats([s["details"] for s in samples]),
+        "input_to_region_while_designing_ms": _stats([s["region"] for s in busy]),
         "server_region_compute_ms": _stats([s["server"] for s in samples]),
         "server_details_compute_ms": _stats([s["server_details"] for s in samples]),
         "in_process_region_ms": _stats(direct),
@@ -207,7 +241,12 @@ def _screenshots(page: Any, folder: Path, problem: Any) -> None:
     page.wait_for_function("() => window.__explore.detailsDrawn.gen >= window.__explore.S.gen")
     page.locator("summary", has_text="Strokes").click()  # folded, to show the joints
     page.evaluate(_ZOOM, [0.35, 0.0])
-    page.click("#inspect-best")
+    if page.locator("#inspect-best").is_enabled():  # a buildable design remains
+        page.click("#inspect-best")
+    else:  # none is buildable: a design inside the region, its joint margins
+        tilted = hexdesign.parse_problem(page.evaluate("() => window.__explore.S.problem"))
+        inside = hexdesign.allowable_region(tilted, bound="inner").common.point_on_surface()
+        page.evaluate("([R1, r1]) => requestCheck(R1, r1)", [inside.x, inside.y])
     page.wait_for_function("() => window.__explore.checked >= 3")
     page.screenshot(path=str(folder / "explore-joints.png"))
 
@@ -232,6 +271,10 @@ def main(argv: list[str] | None = None) -> int:
     print(f"explorer latency, {report['case']}, median of {report['repeats']} runs (ms):")
     print(
         f"  input -> region redrawn:              {r['median']:7.1f}  [q1 {r['q1']:.1f}, q3 {r['q3']:.1f}]  target <= {TARGET_MS:.0f}: {'met' if report['meets_target'] else 'NOT MET'}"
+    )
+    w = report["input_to_region_while_designing_ms"]
+    print(
+        f"  input -> region redrawn, the previous design computing: {w['median']:.1f}  [q1 {w['q1']:.1f}, q3 {w['q3']:.1f}]"
     )
     print(
         f"  input -> design and attribution drawn: {d['median']:6.1f}  [q1 {d['q1']:.1f}, q3 {d['q3']:.1f}]"

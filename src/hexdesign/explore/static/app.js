@@ -944,6 +944,10 @@ function loadProblem(problem) {
   S.pyramids = {}; S.tilts = {}; S.kinds = {}; S.numeric = new Set();
   for (const k of S.initial.switchable) S.kinds[k] = true;
   S.selected = null; S.check = null; S.details = null; S.userView = false; S.view = null;
+  // An answer still on its way about the previous problem is not this one's.
+  S.checkGen += 1;
+  if (S.aborts.check) S.aborts.check.abort();
+  clearTimeout(S.detailsTimer);
   document.getElementById("verdict-card").hidden = true;
   buildControls();
   edited();
