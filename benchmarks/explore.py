@@ -6,7 +6,10 @@ slider to a new value (a new problem each time: no cache helps) and the page rep
 with ``performance.now()``, when the frame showing the new region has been painted
 (``__explore.drawn``) and when the deepest design and the boundary's attribution that
 follow it have been (``__explore.detailsDrawn``). The latency is that time minus the
-time of the input event. Median of ``--repeats`` runs after three warm-up runs.
+time of the input event. Median of ``--repeats`` runs after three warm-up runs. The
+strokes tried are 97 % to 103 % of the demo's own ``rho_max``. The region is timed
+again while the design of the edit before is computing on the server (the design, a
+search of about half a second, is a second request that must not delay the region).
 
 The baseline, in the same run: the server's own computing time for the region
 (``compute_ms`` of the same requests), and :func:`hexdesign.explore.compute.region`
@@ -61,6 +64,29 @@ _MOVE = """async (v) => {
             server_details: X.S.details.compute_ms, area: X.S.region.area};
 }"""
 
+# The same while the design of the edit before is being computed on the server: the
+# first move's region is drawn, its design requested (after the page's pause), then
+# the second move is timed to its region; the design's search must not delay it.
+_MOVE_WHILE_DESIGNING = """async ([v1, v2]) => {
+    const X = window.__explore, s = document.querySelector('#all-rho_max');
+    const wait = (cond) => new Promise((done) => {
+        const tick = () => (cond() ? done() : setTimeout(tick, 2));
+        tick();
+    });
+    s.value = String(v1);
+    s.dispatchEvent(new Event('input', {bubbles: true}));
+    const g1 = X.S.gen;
+    await wait(() => X.drawn.gen >= g1);
+    await new Promise((done) => setTimeout(done, 250));  // its design is computing now
+    const t0 = performance.now();
+    s.value = String(v2);
+    s.dispatchEvent(new Event('input', {bubbles: true}));
+    const g = X.S.gen;
+    await wait(() => X.drawn.gen >= g);
+    const region = X.drawn.t - t0, server = X.S.region.compute_ms;
+    await wait(() => X.detailsDrawn.gen >= g);
+    return {region, gen: g, drawn: X.drawn.gen, server};
+}"""
 
 # Zoom on the whole robot's region: a fraction of the plot, offset to the right (R1 units).
 _ZOOM = """([fraction, shift]) => {
@@ -88,9 +114,10 @@ def _stats(xs: list[float]) -> dict[str, Any]:
     }
 
 
-def _value(i: int) -> float:
-    # Distinct strokes between 46 and 52 length units: the region is never empty.
-    return round(46.0 + (i * 0.61) % 6.0, 4)
+def _value(rho_max: float, i: int) -> float:
+    """The ``i``-th stroke tried: distinct values from 97 % to 103 % of the problem's own
+    ``rho_max`` (the region is never empty), on the slider's 0.1 steps."""
+    return round(rho_max * (0.97 + 0.01 * ((i * 0.61) % 6.0)), 1)
 
 
 def run(repeats: int, screenshots: Path | None) -> dict[str, Any]:
@@ -101,6 +128,7 @@ def run(repeats: int, screenshots: Path | None) -> dict[str, Any]:
     from hexdesign.explore.server import create_app, start_in_thread
 
     problem = hexdesign.example_problem("demo")
+    rho_max = max(leg.rho_max for leg in problem.legs)
     samples: list[dict[str, Any]] = []
     with (
         tempfile.TemporaryDirectory(prefix="hexdesign-explore-bench-") as out,
@@ -114,16 +142,23 @@ def run(repeats: int, screenshots: Path | None) -> dict[str, Any]:
         page.goto(server.url)
         page.wait_for_function("window.__explore && window.__explore.detailsDrawn.gen >= 1")
         for i in range(3):  # warm-up: imports, JIT, caches of the browser
-            page.evaluate(_MOVE, _value(1000 + i))
+            page.evaluate(_MOVE, _value(rho_max, 1000 + i))
         for i in range(repeats):
-            sample = page.evaluate(_MOVE, _value(i))
+            sample = page.evaluate(_MOVE, _value(rho_max, i))
             if sample["drawn"] != sample["gen"]:
                 raise RuntimeError(
                     f"run {i}: the page drew generation {sample['drawn']}, not {sample['gen']}"
                 )
             samples.append(sample)
+        busy: list[dict[str, Any]] = []
+        for i in range(repeats):
+            pair = [_value(rho_max, 3000 + 2 * i), _value(rho_max, 3001 + 2 * i)]
+            sample = page.evaluate(_MOVE_WHILE_DESIGNING, pair)
+            if sample["drawn"] != sample["gen"]:
+                raise RuntimeError(f"run {i}: the page drew {sample['drawn']}, not {sample['gen']}")
+            busy.append(sample)
         if screenshots is not None:
-            _screenshots(page, screenshots)
+            _screenshots(page, screenshots, problem)
         browser.close()
 
     # The baseline: the same computation in this process, on the same problems.
@@ -132,18 +167,20 @@ def run(repeats: int, screenshots: Path | None) -> dict[str, Any]:
     for i in range(-1, repeats):
         body = copy.deepcopy({"problem": data})
         for leg in body["problem"]["legs"]:
-            leg["rho_max"] = _value(i + 2000 if i < 0 else i) + 1e-7  # not in the server's cache
+            leg["rho_max"] = _value(rho_max, i + 2000 if i < 0 else i) + 1e-7  # not cached
         t0 = time.perf_counter()
         compute.region(body)
         if i >= 0:
             direct.append(1000.0 * (time.perf_counter() - t0))
     region = _stats([s["region"] for s in samples])
     return {
-        "case": "demo, rho_max of every leg moved (46 to 52)",
+        "case": f"demo, rho_max of every leg moved ({_value(rho_max, 0):g} to "
+        f"{round(rho_max * 1.03, 1):g} {problem.units or 'length units'})",
         "repeats": repeats,
         "target_ms": TARGET_MS,
         "input_to_region_ms": region,
         "input_to_design_and_attribution_ms": _stats([s["details"] for s in samples]),
+        "input_to_region_while_designing_ms": _stats([s["region"] for s in busy]),
         "server_region_compute_ms": _stats([s["server"] for s in samples]),
         "server_details_compute_ms": _stats([s["server_details"] for s in samples]),
         "in_process_region_ms": _stats(direct),
@@ -158,19 +195,28 @@ def run(repeats: int, screenshots: Path | None) -> dict[str, Any]:
     }
 
 
-def _screenshots(page: Any, folder: Path) -> None:
+def _screenshots(page: Any, folder: Path, problem: Any) -> None:
     """The documentation's screenshots of the demo (docs/explore.md shows them)."""
+    import hexdesign
+
     folder.mkdir(parents=True, exist_ok=True)
-    page.evaluate(_MOVE, 50.0)  # back to the demo's strokes
+    leg = problem.legs[2]
+    page.evaluate(_MOVE, leg.rho_max)  # back to the demo's strokes
     page.click("#zoom-fit")
     page.click("#inspect-best")
     page.wait_for_function("() => window.__explore.checked >= 1")
     page.screenshot(path=str(folder / "explore-overview.png"))
-    # Zoomed on the whole robot's region; an invalid design clicked, its worst pose.
-    page.evaluate(_ZOOM, [0.7, 1.5])
+    # Zoomed on the whole robot's region; an invalid design clicked, its worst pose: just
+    # right of the region, at a tenth of its height.
+    bounds = hexdesign.allowable_region(problem).bounds
+    assert bounds is not None
+    bad = (1.02 * bounds[2], bounds[1] + 0.1 * (bounds[3] - bounds[1]))
+    assert not hexdesign.check_design(problem, *bad).valid
+    page.evaluate(_ZOOM, [0.7, 0.03 * (bounds[2] - bounds[0])])
     x, y = page.evaluate(
-        """() => { const v = window.__explore.S.view, box = document.getElementById('plane').getBoundingClientRect();
-                   return [box.left + v.tx + v.k * 41.5, box.top + v.ty - v.k * 12.0]; }"""
+        """([R1, r1]) => { const v = window.__explore.S.view, box = document.getElementById('plane').getBoundingClientRect();
+                   return [box.left + v.tx + v.k * R1, box.top + v.ty - v.k * r1]; }""",
+        list(bad),
     )
     page.mouse.click(x, y)
     page.wait_for_function("() => window.__explore.checked >= 2")
@@ -181,7 +227,7 @@ def _screenshots(page: Any, folder: Path) -> None:
     page.screenshot(
         path=str(folder / "explore-error.png"), clip={"x": 0, "y": 0, "width": 1500, "height": 560}
     )
-    page.locator('[data-path="legs[2].rho_max"]').fill("50")
+    page.locator('[data-path="legs[2].rho_max"]').fill(f"{leg.rho_max:g}")
     page.locator(".field-error").wait_for(state="detached")
     # Joint limits: the paper's pyramid at the base joints, tilted by 4 degrees.
     page.locator("#example").select_option("merlet-pyramid")
@@ -195,7 +241,12 @@ def _screenshots(page: Any, folder: Path) -> None:
     page.wait_for_function("() => window.__explore.detailsDrawn.gen >= window.__explore.S.gen")
     page.locator("summary", has_text="Strokes").click()  # folded, to show the joints
     page.evaluate(_ZOOM, [0.35, 0.0])
-    page.click("#inspect-best")
+    if page.locator("#inspect-best").is_enabled():  # a buildable design remains
+        page.click("#inspect-best")
+    else:  # none is buildable: a design inside the region, its joint margins
+        tilted = hexdesign.parse_problem(page.evaluate("() => window.__explore.S.problem"))
+        inside = hexdesign.allowable_region(tilted, bound="inner").common.point_on_surface()
+        page.evaluate("([R1, r1]) => requestCheck(R1, r1)", [inside.x, inside.y])
     page.wait_for_function("() => window.__explore.checked >= 3")
     page.screenshot(path=str(folder / "explore-joints.png"))
 
@@ -220,6 +271,10 @@ def main(argv: list[str] | None = None) -> int:
     print(f"explorer latency, {report['case']}, median of {report['repeats']} runs (ms):")
     print(
         f"  input -> region redrawn:              {r['median']:7.1f}  [q1 {r['q1']:.1f}, q3 {r['q3']:.1f}]  target <= {TARGET_MS:.0f}: {'met' if report['meets_target'] else 'NOT MET'}"
+    )
+    w = report["input_to_region_while_designing_ms"]
+    print(
+        f"  input -> region redrawn, the previous design computing: {w['median']:.1f}  [q1 {w['q1']:.1f}, q3 {w['q3']:.1f}]"
     )
     print(
         f"  input -> design and attribution drawn: {d['median']:6.1f}  [q1 {d['q1']:.1f}, q3 {d['q3']:.1f}]"
