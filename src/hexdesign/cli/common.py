@@ -103,8 +103,14 @@ def load_problem_arg(path: str) -> Problem:
         from hexdesign.model.loading import load_problem_stream
 
         return load_problem_stream(sys.stdin.buffer, source="<stdin>")
-    from hexdesign.model.loading import load_problem
+    from hexdesign.model.loading import example_names, load_problem
 
+    if not Path(path).exists() and path in example_names():
+        raise UsageError(
+            f"{path}: no such file; '{path}' is the name of a built-in example: write it to a "
+            f"file with 'hexdesign examples {path} > {path}.yaml', or run "
+            f"'hexdesign demo --example {path}'"
+        )
     return load_problem(path)
 
 

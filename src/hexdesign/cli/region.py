@@ -59,7 +59,7 @@ def _cmd_region(args: argparse.Namespace) -> int:
         raise UsageError(f"--tolerance: expected a number in (0, 0.1), got {args.tolerance}")
     from hexdesign.regions import DEFAULT_TOLERANCE, allowable_region
 
-    problem = _load_problem_or_example(args.problem)
+    problem = load_problem_arg(args.problem)
     tolerance = args.tolerance or DEFAULT_TOLERANCE
     with progress_bar(not args.json) as progress:
         if progress is not None:
@@ -112,20 +112,6 @@ def _cmd_region(args: argparse.Namespace) -> int:
         if written:
             print(f"wrote {' and '.join(written)}")
     return EXIT_OK
-
-
-def _load_problem_or_example(path: str) -> Any:
-    """The problem file; a missing file named like an example says how to get the example."""
-    from pathlib import Path
-
-    from hexdesign.model.loading import example_names
-
-    if not Path(path).exists() and path in example_names():
-        raise UsageError(
-            f"{path}: no such file; '{path}' is the name of a built-in example: write it to a "
-            f"file with 'hexdesign examples {path} > {path}.yaml', or run 'hexdesign demo'"
-        )
-    return load_problem_arg(path)
 
 
 def bounds_gap(inner: Regions, outer: Regions) -> dict[str, float]:
