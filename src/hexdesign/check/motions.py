@@ -83,7 +83,8 @@ def _motions(problem: Problem) -> list[_Motion]:
         q = np.asarray(ws.pivot, float)
         out.append(
             _Motion(
-                f"workspaces[{k}]" + (f" ({ws.name!r})" if ws.name else ""),
+                # for people: 1-based or a name
+                f"workspace {ws.name!r}" if ws.name else f"workspace {k + 1}",
                 "workspace",
                 np.radians([r[0] for r in ws.rotation]),
                 np.radians([r[1] for r in ws.rotation]),
@@ -108,9 +109,9 @@ def _motions(problem: Problem) -> list[_Motion]:
             m1 = np.asarray(traj.path[s], float)
             out.append(
                 _Motion(
-                    f"trajectories[{k}]"
-                    + (f" ({traj.name!r})" if traj.name else "")
-                    + f" segment {s}",
+                    "trajectory "
+                    + (repr(traj.name) if traj.name else str(k + 1))
+                    + f" (segment {s + 1}, turning)",
                     "segment",
                     np.zeros(1),
                     np.ones(1),

@@ -236,6 +236,8 @@ def _where(item: Any) -> str:
     """``"leg 3 on trajectory 'sweep' (segment 1)"``: names and 1-based numbers."""
     legs = _legs(item)
     which = "leg" if len(item.legs) == 1 else "legs"
+    if getattr(item, "motion", ""):
+        return f"{which} {legs} over {item.motion}"
     name = repr(item.trajectory_name) if item.trajectory_name else str(item.trajectory + 1)
     return f"{which} {legs} on trajectory {name} (segment {item.segment + 1})"
 

@@ -905,6 +905,8 @@ def _describe_item(item: Any) -> str:
     """A check item as ``"rho_max of leg 3 on trajectory 'sweep' (segment 1)"``, 1-based."""
     legs = " and ".join(str(leg) for leg in item.legs)
     which = "leg" if len(item.legs) == 1 else "legs"
+    if getattr(item, "motion", ""):
+        return f"{item.kind} {item.constraint} of {which} {legs} over {item.motion}"
     name = repr(item.trajectory_name) if item.trajectory_name else str(item.trajectory + 1)
     return f"{item.kind} {item.constraint} of {which} {legs} on trajectory {name} (segment {item.segment + 1})"
 

@@ -14,6 +14,7 @@
 # the vertical of each plate) are the usual layout of such bases, not the
 # manufacturer's drawings. The benchmark benchmarks/motions.py uses this file.
 name: motion base about the driver's head (metres)
+units: m
 euler: ZXZ
 
 joints:

@@ -11,6 +11,7 @@
 # (530 mm to 590 mm) and the attachment angles (pairs 20 degrees apart) are
 # representative of such an actuator layout, not the manufacturer's drawings.
 name: telescope hexapod, pivot 2.6 m below the platform (millimetres)
+units: mm
 euler: ZXZ
 
 legs:
