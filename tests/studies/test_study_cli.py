@@ -132,14 +132,14 @@ def test_catalogue_study_checks_force_and_speed(tmp_path: Path, capsys) -> None:
 def test_synthesize_beats_or_matches_its_own_rows_and_runs_on_a_pool(pool) -> None:
     spec = {
         "problem": {"example": "demo"},
-        "parameters": {"rho_max": {"path": "legs[*].rho_max", "range": [46, 56], "steps": 3}},
+        "parameters": {"rho_max": {"path": "legs[*].rho_max", "range": [600, 700], "steps": 3}},
     }
     study = parse_study(spec)
     grid = hexdesign.study(study, executor="inline")
     inline = hexdesign.synthesize(study, executor="inline", baseline=grid, maxiter=3, popsize=4)
     pooled = hexdesign.synthesize(study, executor=pool, baseline=grid, maxiter=3, popsize=4)
     assert pooled.variant == inline.variant and pooled.row == inline.row  # same search
-    assert 46 <= inline.variant["rho_max"] <= 56 and inline.found
+    assert 600 <= inline.variant["rho_max"] <= 700 and inline.found
     again = evaluate_variant(study, -1, inline.variant)
     again.pop("variant")
     assert again == inline.row
@@ -153,7 +153,7 @@ def test_synthesize_command_writes_the_best_robot_and_its_report(tmp_path: Path,
         "name": "synth",
         "problem": {"example": "demo"},
         "parameters": {
-            "rho_max": {"path": "legs[*].rho_max", "range": [48, 52], "steps": 2},
+            "rho_max": {"path": "legs[*].rho_max", "range": [620, 680], "steps": 2},
             "sep": {"layout": "base_separation", "values": [6, 10]},
         },
     }
@@ -163,7 +163,7 @@ def test_synthesize_command_writes_the_best_robot_and_its_report(tmp_path: Path,
     stdout = capsys.readouterr().out
     assert "best variant: rho_max = " in stdout and "margin over the best study variant" in stdout
     result = json.loads((out / "synthesis.json").read_text())
-    assert result["found"] and 48 <= result["variant"]["rho_max"] <= 52
+    assert result["found"] and 620 <= result["variant"]["rho_max"] <= 680
     assert result["variant"]["sep"] in (6.0, 10.0)
     best = hexdesign.load_problem(out / "best-problem.yaml")
     assert best.legs[0].rho_max == result["variant"]["rho_max"]

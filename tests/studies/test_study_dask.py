@@ -44,7 +44,7 @@ def test_a_worker_killed_in_mid_study_loses_and_duplicates_nothing(inline_table,
     from distributed import Client
 
     spec = small_study()
-    spec["parameters"]["lift"]["values"] = [-2, -1, 0, 1, 2]  # 20 variants, 20 tasks
+    spec["parameters"]["lift"]["values"] = [-20, -10, 0, 10, 20]  # 20 variants, 20 tasks
     reference = hexdesign.study(spec, executor="inline")
     cluster = start_cluster()
     client = Client(cluster)

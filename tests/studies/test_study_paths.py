@@ -61,8 +61,8 @@ def study_problem(path: str, value: float, *, shift: bool = False, base: dict | 
 def test_every_leg_path_sets_every_leg() -> None:
     by_hand = demo_mapping()
     for leg in by_hand["legs"]:
-        leg["rho_max"] = 53.5
-    assert same(study_problem("legs[*].rho_max", 53.5), hexdesign.parse_problem(by_hand))
+        leg["rho_max"] = 653.5  # mm, over the demo's rho_min
+    assert same(study_problem("legs[*].rho_max", 653.5), hexdesign.parse_problem(by_hand))
 
 
 def test_indexed_leg_path_is_0_based() -> None:
@@ -92,7 +92,10 @@ def test_shift_of_every_z_moves_every_path_point() -> None:
         trajectory["path"] = [[x, y, z + 3.0] for x, y, z in trajectory["path"]]
     problem = study_problem("trajectories[*].path[*][2]", 3.0, shift=True)
     assert same(problem, hexdesign.parse_problem(by_hand))
-    assert problem.trajectories[2].path == ((0.0, 0.0, 28.0), (0.0, 0.0, 38.0))
+    demo = hexdesign.example_problem("demo")
+    assert problem.trajectories[2].path == tuple(
+        (x, y, z + 3.0) for x, y, z in demo.trajectories[2].path
+    )
 
 
 def test_window_path_reaches_nested_lists() -> None:

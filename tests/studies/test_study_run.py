@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from study_helpers import small_study
+from study_helpers import SMALL_RHO_MAX, demo_strokes, small_study
 
 import hexdesign
 from hexdesign.studies import ResultsMismatchError, parse_study, variants
@@ -31,18 +31,21 @@ def test_the_reference_table_has_every_variant_once(inline_table: pd.DataFrame) 
     assert set(inline_table["status"]) == {"ok", "failed", "empty"}
     # the grid varies the last parameter fastest
     assert inline_table[["rho_max", "lift"]].iloc[:4].values.tolist() == [
-        [20.0, -2.0],
-        [20.0, 0.0],
-        [20.0, 2.0],
-        [45.0, -2.0],
+        [SMALL_RHO_MAX[0], -20.0],
+        [SMALL_RHO_MAX[0], 0.0],
+        [SMALL_RHO_MAX[0], 20.0],
+        [SMALL_RHO_MAX[1], -20.0],
     ]
 
 
 def test_a_variant_that_raises_gets_its_row_and_the_study_goes_on(inline_table) -> None:
     failed = inline_table[inline_table["status"] == "failed"]
-    assert failed["rho_max"].tolist() == [20.0, 20.0, 20.0]  # rho_max 20 < rho_min 25
+    rho_min = demo_strokes()[0]
+    assert failed["rho_max"].tolist() == [SMALL_RHO_MAX[0]] * 3  # under the demo's rho_min
     assert all(
-        r.startswith("ProblemError: variant: legs[0].rho_max: expected rho_max > rho_min = 25")
+        r.startswith(
+            f"ProblemError: variant: legs[0].rho_max: expected rho_max > rho_min = {rho_min:g}"
+        )
         for r in failed["reason"]
     )
     assert failed["tolerance"].isna().all() and not failed["verified"].any()
@@ -51,8 +54,8 @@ def test_a_variant_that_raises_gets_its_row_and_the_study_goes_on(inline_table) 
 
 
 def test_rows_match_the_public_api_on_the_variants_problem(inline_table) -> None:
-    row = inline_table.iloc[7]  # rho_max 50, lift 0: the demo itself
-    assert (row["rho_max"], row["lift"]) == (50.0, 0.0)
+    row = inline_table.iloc[7]  # the demo's own rho_max, lift 0: the demo itself
+    assert (row["rho_max"], row["lift"]) == (demo_strokes()[1], 0.0)
     choice = hexdesign.best_design(hexdesign.example_problem("demo"))
     assert (
         row["R1"] == choice.R1 and row["r1"] == choice.r1 and row["tolerance"] == choice.tolerance
@@ -68,7 +71,7 @@ def test_a_too_large_variant_gets_its_row(monkeypatch: pytest.MonkeyPatch) -> No
     row = evaluate_variant(study, 7, variants(study)[7])
     assert row["status"] == "failed"
     assert row["reason"].startswith("ProblemTooLargeError: ")
-    assert row["variant"] == 7 and row["rho_max"] == 50.0
+    assert row["variant"] == 7 and row["rho_max"] == demo_strokes()[1]
 
 
 def test_an_exception_of_any_kind_gets_its_row(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -131,7 +134,7 @@ def test_a_half_written_csv_line_is_dropped_on_resume(tmp_path: Path, inline_tab
             small_study(), out=out, executor="inline", chunk_size=1, progress=stop_after(5)
         )
     with open(out / "results.csv", "a") as stream:
-        stream.write("11,55.0,2.0,ok,,12")  # a kill in mid-line
+        stream.write(f"11,{SMALL_RHO_MAX[-1]},20.0,ok,,12")  # a kill in mid-line
     table = hexdesign.study(small_study(), out=out, executor="inline")
     pd.testing.assert_frame_equal(table, inline_table, check_exact=True)
     assert pd.read_csv(out / "results.csv")["variant"].tolist() == list(range(12))
@@ -153,13 +156,13 @@ def test_samples_are_seeded_and_within_bounds() -> None:
         "problem": {"example": "demo"},
         "parameters": {
             "a": {"layout": "base_separation", "range": [4, 28]},
-            "b": {"path": "legs[*].rho_max", "range": [46, 56]},
+            "b": {"path": "legs[*].rho_max", "range": [600, 700]},
         },
         "sampling": {"method": "halton", "n": 16, "seed": 3},
     }
     first, again = variants(parse_study(spec)), variants(parse_study(spec))
     assert first == again and len(first) == 16
-    assert all(4 <= v["a"] <= 28 and 46 <= v["b"] <= 56 for v in first)
+    assert all(4 <= v["a"] <= 28 and 600 <= v["b"] <= 700 for v in first)
     spec["sampling"] = {"method": "sobol", "n": 16, "seed": 4}
     sobol = variants(parse_study(spec))
     assert sobol != first and len({(v["a"], v["b"]) for v in sobol}) == 16
@@ -183,7 +186,7 @@ def test_a_zip_pairs_values() -> None:
 
 def test_criterion_at_the_deepest_design_is_the_public_index(inline_table) -> None:
     spec = small_study(criterion={"name": "dexterity", "samples": 5})
-    spec["parameters"]["rho_max"]["values"] = [50.0]
+    spec["parameters"]["rho_max"]["values"] = [demo_strokes()[1]]
     table = hexdesign.study(spec, executor="inline")
     row = table.iloc[1]
     expected = hexdesign.performance(
@@ -232,16 +235,31 @@ def test_a_local_worker_killed_in_mid_study_is_replaced(tmp_path: Path, inline_t
 def test_criterion_at_the_optimum_is_optimize_design() -> None:
     spec = {
         "problem": {"example": "demo"},
-        "parameters": {"rho_max": {"path": "legs[*].rho_max", "values": [52.0]}},
-        "criterion": {"name": "velocity", "at": "optimum", "margin": 0.5, "samples": 5},
+        "parameters": {"rho_max": {"path": "legs[*].rho_max", "values": [620.0]}},
+        "criterion": {"name": "velocity", "at": "optimum", "margin": 5.0, "samples": 5},
     }
     row = hexdesign.study(spec, executor="inline").iloc[0]
     study = parse_study(spec)
-    problem = hexdesign.studies.build_problem(study, {"rho_max": 52.0})
-    best = hexdesign.optimize_design(problem, "velocity", samples=5, margin=0.5)
+    problem = hexdesign.studies.build_problem(study, {"rho_max": 620.0})
+    best = hexdesign.optimize_design(problem, "velocity", samples=5, margin=5.0)
     assert (row["criterion"], row["criterion_R1"], row["criterion_r1"]) == (
         best.value,
         best.R1,
         best.r1,
     )
     assert row["status"] == "ok" and row["criterion"] > 0
+
+
+def test_empty_rows_carry_the_requirement_of_the_public_api(inline_table) -> None:
+    study = parse_study(small_study())
+    empty = inline_table[inline_table["status"] == "empty"]
+    assert len(empty) >= 1
+    for row in empty.to_dict("records"):
+        variant = {p.name: row[p.name] for p in study.parameters}
+        choice = hexdesign.best_design(hexdesign.studies.build_problem(study, variant))
+        assert not choice.found
+        assert (row["requirement"], row["empty_reason"]) == (
+            choice.requirement,
+            choice.empty_reason,
+        )
+        assert math.isnan(row["R1"]) and math.isnan(row["tolerance"])

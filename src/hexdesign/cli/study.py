@@ -239,7 +239,7 @@ def _cmd_study(args: argparse.Namespace) -> int:
         return EXIT_INTERRUPTED
     written = [out / "results.parquet", out / "results.csv"]
     if not args.no_report:
-        from .studies.report import write_study_report
+        from hexdesign.studies.report import write_study_report
 
         written += write_study_report(frame, the_study, out)
     summary = _summary(frame)

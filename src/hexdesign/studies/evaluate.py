@@ -3,7 +3,9 @@
 A row holds the variant's parameters and
 
 * ``status``: ``ok`` (a design, verified by :func:`hexdesign.check_design`),
-  ``empty`` (the inner allowable region is empty: ``empty_reason`` says why),
+  ``empty`` (no buildable design: ``empty_reason`` says why, and ``requirement``
+  names the buildable requirement that left none, ``""`` when the allowable
+  region itself is empty; see :class:`hexdesign.Requirements`),
   ``unverified`` (a design that failed its independent check: a bug in
   hexdesign) or ``failed`` (the variant raised: ``reason`` says what);
 * ``area`` of the inner common region, ``R1``, ``r1`` and ``tolerance`` of the
@@ -44,6 +46,7 @@ def columns(study: Study) -> list[tuple[str, str]]:
         ("reason", "str"),
         ("area", "float"),
         ("empty_reason", "str"),
+        ("requirement", "str"),
         ("R1", "float"),
         ("r1", "float"),
         ("tolerance", "float"),
@@ -105,6 +108,7 @@ def _evaluate(study: Study, variant: Mapping[str, Any], row: dict[str, Any], act
     if not choice.found:
         row["status"] = "empty"
         row["empty_reason"] = _one_line(choice.empty_reason)
+        row["requirement"] = choice.requirement
         return
     assert choice.R1 is not None and choice.r1 is not None and choice.tolerance is not None
     row["R1"], row["r1"], row["tolerance"] = choice.R1, choice.r1, choice.tolerance

@@ -72,6 +72,7 @@ RESULT_COLUMNS = (
     "reason",
     "area",
     "empty_reason",
+    "requirement",
     "R1",
     "r1",
     "tolerance",
