@@ -6,7 +6,7 @@ problem: {example: demo}
 parameters:
   rho_max:
     path: legs[*].rho_max
-    range: [46, 56]
+    range: [600, 700]            # mm
   base_separation:
     layout: base_separation
     range: [4, 28]
