@@ -48,7 +48,7 @@ RESULTS = Path(__file__).resolve().parent / "results" / "studies.json"
 
 
 def demo_study(n_variants: int) -> Any:
-    """About ``n_variants`` variants of the demo: strokes 48..56 x lifts -2..2."""
+    """About ``n_variants`` variants of the demo (mm): strokes 600..700 x lifts -20..20."""
     from hexdesign.studies import parse_study
 
     lifts = 10
@@ -60,13 +60,13 @@ def demo_study(n_variants: int) -> Any:
             "parameters": {
                 "rho_max": {
                     "path": "legs[*].rho_max",
-                    "range": [48.0, 56.0],
+                    "range": [600.0, 700.0],
                     "steps": max(strokes, 2),
                 },
                 "lift": {
                     "path": "trajectories[*].path[*][2]",
                     "shift": True,
-                    "range": [-2.0, 2.0],
+                    "range": [-20.0, 20.0],
                     "steps": lifts,
                 },
             },
