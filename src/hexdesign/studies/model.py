@@ -712,38 +712,7 @@ def _validate(data: object, *, source: str, root: yaml.Node | None, folder: Path
         return _error(message, source=source, root=root, loc=loc, key=key)
 
     problem = _base_problem(schema.problem, folder, fail)
-    parameters = []
-    for name, spec in schema.parameters.items():
-        if not name.isidentifier() or name in _RESERVED:
-            raise fail(
-                f"expected a parameter name of letters, digits and underscores that is not"
-                f" a result column ({', '.join(sorted(_RESERVED))}), got {name[:40]!r}",
-                "parameters",
-                name,
-                key=True,
-            )
-        if spec.path is not None:
-            try:
-                locations(problem, parse_path(spec.path))
-            except (ValueError, PathError) as exc:
-                raise fail(str(exc), "parameters", name, "path") from None
-        values: tuple[float, ...] | None = None
-        if spec.values is not None:
-            values = tuple(spec.values)
-        elif spec.steps is not None:
-            assert spec.range is not None
-            lo, hi = spec.range
-            values = tuple(lo + (hi - lo) * k / (spec.steps - 1) for k in range(spec.steps))
-        parameters.append(
-            Parameter(
-                name=name,
-                path=spec.path or "",
-                layout=spec.layout or "",
-                values=values,
-                range=None if spec.range is None else (spec.range[0], spec.range[1]),
-                shift=spec.shift,
-            )
-        )
+    parameters = _parameters(schema, problem, fail)
     uses_layout = schema.layout is not None or any(p.layout for p in parameters)
     if uses_layout and len(problem["legs"]) != 6:
         raise fail(
@@ -760,37 +729,8 @@ def _validate(data: object, *, source: str, root: yaml.Node | None, folder: Path
         seed=schema.sampling.seed,
     )
     _check_sampling(parameters, sampling, fail)
-    actuators = tuple(
-        Actuator(
-            name=a.name,
-            retracted_length=a.retracted_length,
-            stroke=a.stroke,
-            peak_force=a.peak_force,
-            peak_speed=a.peak_speed,
-            mass=math.nan if a.mass is None else a.mass,
-            price=math.nan if a.price is None else a.price,
-        )
-        for a in schema.actuators or ()
-    )
-    names = [a.name for a in actuators]
-    for i, name in enumerate(names):
-        if name in names[:i]:
-            raise fail(
-                f"expected each actuator name once, got {name!r} again", "actuators", i, "name"
-            )
-    load_case = None
-    if schema.load is not None:
-        ld = schema.load
-        load_case = LoadCase(
-            hexdesign.Load(
-                mass=ld.mass,
-                com=tuple(ld.com),  # type: ignore[arg-type]
-                gravity=tuple(ld.gravity),  # type: ignore[arg-type]
-                force=tuple(ld.force),  # type: ignore[arg-type]
-                torque=tuple(ld.torque),  # type: ignore[arg-type]
-            ),
-            speed=ld.speed,
-        )
+    actuators = _actuators(schema, fail)
+    load_case = _load_case(schema)
     criterion = None
     if schema.criterion is not None:
         c = schema.criterion
@@ -825,6 +765,84 @@ def _validate(data: object, *, source: str, root: yaml.Node | None, folder: Path
             f"expected at most {MAX_VARIANTS:.0e} variants, got {study.size:,}", "parameters"
         )
     return study
+
+
+def _parameters(schema: _StudySchema, problem: Any, fail: Any) -> list[Parameter]:
+    """The study's parameters, each path checked against the base problem."""
+    parameters = []
+    for name, spec in schema.parameters.items():
+        if not name.isidentifier() or name in _RESERVED:
+            raise fail(
+                f"expected a parameter name of letters, digits and underscores that is not"
+                f" a result column ({', '.join(sorted(_RESERVED))}), got {name[:40]!r}",
+                "parameters",
+                name,
+                key=True,
+            )
+        if spec.path is not None:
+            try:
+                locations(problem, parse_path(spec.path))
+            except (ValueError, PathError) as exc:
+                raise fail(str(exc), "parameters", name, "path") from None
+        values: tuple[float, ...] | None = None
+        if spec.values is not None:
+            values = tuple(spec.values)
+        elif spec.steps is not None:
+            assert spec.range is not None
+            lo, hi = spec.range
+            values = tuple(lo + (hi - lo) * k / (spec.steps - 1) for k in range(spec.steps))
+        parameters.append(
+            Parameter(
+                name=name,
+                path=spec.path or "",
+                layout=spec.layout or "",
+                values=values,
+                range=None if spec.range is None else (spec.range[0], spec.range[1]),
+                shift=spec.shift,
+            )
+        )
+    return parameters
+
+
+def _actuators(schema: _StudySchema, fail: Any) -> tuple[Actuator, ...]:
+    """The catalogue, each name once."""
+    actuators = tuple(
+        Actuator(
+            name=a.name,
+            retracted_length=a.retracted_length,
+            stroke=a.stroke,
+            peak_force=a.peak_force,
+            peak_speed=a.peak_speed,
+            mass=math.nan if a.mass is None else a.mass,
+            price=math.nan if a.price is None else a.price,
+        )
+        for a in schema.actuators or ()
+    )
+    names = [a.name for a in actuators]
+    for i, name in enumerate(names):
+        if name in names[:i]:
+            raise fail(
+                f"expected each actuator name once, got {name!r} again", "actuators", i, "name"
+            )
+    return actuators
+
+
+def _load_case(schema: _StudySchema) -> LoadCase | None:
+    """The load case the actuators' force and speed are checked against, if any."""
+    load_case = None
+    if schema.load is not None:
+        ld = schema.load
+        load_case = LoadCase(
+            hexdesign.Load(
+                mass=ld.mass,
+                com=tuple(ld.com),  # type: ignore[arg-type]
+                gravity=tuple(ld.gravity),  # type: ignore[arg-type]
+                force=tuple(ld.force),  # type: ignore[arg-type]
+                torque=tuple(ld.torque),  # type: ignore[arg-type]
+            ),
+            speed=ld.speed,
+        )
+    return load_case
 
 
 def _check_sampling(parameters: Sequence[Parameter], sampling: Sampling, fail: Any) -> None:
