@@ -217,61 +217,38 @@ def _written(path: Path, out_dir: Path) -> str:
     return str(path.relative_to(out_dir.resolve()))
 
 
-async def _export_yaml(request: Request) -> Response:
-    state: _State = request.app.state.explorer
-
-    async def run(body: Any) -> Response:
-        from starlette.concurrency import run_in_threadpool
-        from starlette.responses import PlainTextResponse
-
-        async with state.lock("export"):
-            text, path = await run_in_threadpool(compute.export_yaml, body, state.out_dir)
-        return PlainTextResponse(
-            text,
-            media_type="application/yaml",
-            headers={"X-Written-To": _written(path, state.out_dir), "Cache-Control": "no-store"},
-        )
-
-    return await _guarded(request, run)
-
-
-async def _export_geojson(request: Request) -> Response:
+async def _export(
+    request: Request, export: Callable[..., tuple[str, Path]], media_type: str, *, sized: bool
+) -> Response:
+    """Write one export into the output folder and send it back, with where it went."""
     state: _State = request.app.state.explorer
 
     async def run(body: Any) -> Response:
         from starlette.concurrency import run_in_threadpool
         from starlette.responses import Response
 
+        options = {"max_sets": state.max_sets} if sized else {}
         async with state.lock("export"):
-            text, path = await run_in_threadpool(
-                partial(compute.export_geojson, body, state.out_dir, max_sets=state.max_sets)
-            )
+            text, path = await run_in_threadpool(partial(export, body, state.out_dir, **options))
         return Response(
             text,
-            media_type="application/geo+json",
+            media_type=media_type,
             headers={"X-Written-To": _written(path, state.out_dir), "Cache-Control": "no-store"},
         )
 
     return await _guarded(request, run)
+
+
+async def _export_yaml(request: Request) -> Response:
+    return await _export(request, compute.export_yaml, "application/yaml", sized=False)
+
+
+async def _export_geojson(request: Request) -> Response:
+    return await _export(request, compute.export_geojson, "application/geo+json", sized=True)
 
 
 async def _export_report(request: Request) -> Response:
-    state: _State = request.app.state.explorer
-
-    async def run(body: Any) -> Response:
-        from starlette.concurrency import run_in_threadpool
-        from starlette.responses import HTMLResponse
-
-        async with state.lock("export"):
-            html, path = await run_in_threadpool(
-                partial(compute.export_report, body, state.out_dir, max_sets=state.max_sets)
-            )
-        return HTMLResponse(
-            html,
-            headers={"X-Written-To": _written(path, state.out_dir), "Cache-Control": "no-store"},
-        )
-
-    return await _guarded(request, run)
+    return await _export(request, compute.export_report, "text/html", sized=True)
 
 
 def create_app(
