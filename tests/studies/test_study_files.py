@@ -6,7 +6,9 @@ import importlib.util
 from pathlib import Path
 
 import pytest
+import yaml
 
+import hexdesign
 from hexdesign.cli import main
 from hexdesign.studies import StudyError, load_study
 
@@ -122,7 +124,18 @@ BAD = {
         "expected one of",
     ),
     "invalid YAML": ("problem: {example: demo\n", 2, 1, "invalid YAML"),
-    "alias": ("problem: &p {example: demo}\nname: *p\n", 1, 10, "anchor or alias"),
+    "sexagesimal": ("problem: {example: demo}\ntolerance: 1:30\n", 2, 12, "expected a number"),
+    "alias bomb": (
+        "a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n"
+        + "".join(
+            f"{n}: &{n} [{', '.join([f'*{p}'] * 10)}]\n"
+            for p, n in zip("abcdefg", "bcdefgh", strict=True)
+        )
+        + "problem: {example: demo}\n",
+        6,
+        36,
+        "alias bomb",
+    ),
 }
 
 
@@ -254,3 +267,26 @@ def test_the_library_says_how_to_install_the_extra(monkeypatch: pytest.MonkeyPat
     )
     with pytest.raises(ImportError, match=r"needs pyarrow: pip install 'hexdesign\[study\]'"):
         hexdesign.study({"problem": {"example": "demo"}}, executor="inline")
+
+
+def test_study_files_are_read_as_problem_files(tmp_path: Path) -> None:
+    """Anchors, merge keys, a byte-order mark and ``020`` read as in problem files (issue 15)."""
+    demo = hexdesign.problem_to_dict(hexdesign.example_problem("demo"))
+    first, *others = demo["legs"]
+    rho_min, rho_max = first["rho_min"], int(first["rho_max"])
+    legs = f"    - &leg {{alpha: {first['alpha']:g}, beta: {first['beta']:g}, "
+    legs += f"rho_min: {rho_min:g}, rho_max: 0{rho_max}}}\n"
+    legs += "".join(
+        f"    - {{<<: *leg, alpha: {leg['alpha']:g}, beta: {leg['beta']:g}}}\n" for leg in others
+    )
+    trajectories = yaml.safe_dump(demo["trajectories"], default_flow_style=True, width=10**6)
+    text = (
+        f"\ufeffproblem:\n  legs:\n{legs}  trajectories: {trajectories}\n"
+        f"parameters:\n  top: {{path: 'legs[*].rho_max', values: [0{rho_max}, {rho_max + 10}]}}\n"
+    )
+    path = tmp_path / "study.yaml"
+    path.write_text(text, encoding="utf-8")
+    study = load_study(path)
+    assert [leg["rho_max"] for leg in study.problem["legs"]] == [rho_max] * 6  # 0650 is 650
+    assert [leg["rho_min"] for leg in study.problem["legs"]] == [rho_min] * 6  # merged
+    assert study.parameters[0].values == (rho_max, rho_max + 10)

@@ -88,7 +88,9 @@ __all__ = [
     "load_problem_stream",
     "parse_problem",
     "problem_to_dict",
+    "read_yaml_file",
     "well_scaled",
+    "yaml_position",
 ]
 
 MAX_FILE_BYTES = 16 * 1024 * 1024
@@ -1022,15 +1024,15 @@ def _position(
 # ----------------------------------------------------------------------------
 
 
-def _read_text(path: str, source: str) -> str:
+def _read_text(path: str, source: str, what: str = "problem file") -> str:
     try:
         info = os.stat(path)
     except FileNotFoundError:
-        raise ProblemError("expected a problem file, got no such file", source=source) from None
+        raise ProblemError(f"expected a {what}, got no such file", source=source) from None
     except OSError as exc:
         raise ProblemError(f"cannot read the file: {exc.strerror}", source=source) from None
     if stat.S_ISDIR(info.st_mode):
-        raise ProblemError("expected a problem file, got a directory", source=source)
+        raise ProblemError(f"expected a {what}, got a directory", source=source)
     limit = f"{MAX_FILE_BYTES // 2**20} MiB"
     if info.st_size > MAX_FILE_BYTES:
         raise ProblemError(
@@ -1073,6 +1075,33 @@ def _decode(raw: bytes, source: str) -> str:
             line=line,
             column=column,
         ) from None
+
+
+def read_yaml_file(
+    path: str | os.PathLike[str], *, what: str = "problem file"
+) -> tuple[yaml.Node | None, object]:
+    """Read a YAML (or JSON) file as problem files are read: the node tree and its data.
+
+    The rules of :func:`load_problem` (size, UTF-8 with or without a byte-order mark,
+    anchors within a bound, numbers as a person reads them, each key once), for
+    other files of the project (study files). ``what`` names the file in messages.
+    Positions in the tree are found with :func:`yaml_position`.
+
+    Raises
+    ------
+    ProblemError
+        With the file, line and column of the first thing wrong.
+    """
+    source = os.fsdecode(os.fspath(path))
+    return _parse_yaml(_read_text(source, source, what), source)
+
+
+def yaml_position(
+    root: yaml.Node | None, loc: Sequence[object], *, key: bool = False
+) -> tuple[int | None, int | None]:
+    """Line and column (1-based) of the value at key path ``loc`` in a tree of
+    :func:`read_yaml_file`, or of its nearest existing parent (its key with ``key``)."""
+    return _position(root, loc, key=key)
 
 
 def load_problem(path: str | os.PathLike[str]) -> Problem:

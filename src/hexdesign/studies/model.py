@@ -44,6 +44,7 @@ from pydantic import (
 from pydantic_core import PydanticCustomError
 
 import hexdesign
+from hexdesign.model.loading import read_yaml_file, yaml_position
 
 from .paths import PathError, locations, parse_path
 
@@ -524,36 +525,10 @@ def _message(error: Mapping[str, Any]) -> str:
     return f"{error['msg']}; got {_describe(error.get('input'))}"
 
 
-def _node_at(
-    root: yaml.Node | None, loc: Sequence[object], *, key: bool = False
-) -> yaml.Node | None:
-    """The YAML node at ``loc`` (a key node with ``key``), or its nearest existing parent."""
-    node = root
-    if node is None:
-        return None
-    for i, part in enumerate(loc):
-        child = None
-        if isinstance(node, yaml.MappingNode):
-            for k, v in node.value:
-                if isinstance(k, yaml.ScalarNode) and k.value == part:
-                    child = k if (key and i == len(loc) - 1) else v
-                    break
-        elif isinstance(node, yaml.SequenceNode) and isinstance(part, int):
-            if 0 <= part < len(node.value):
-                child = node.value[part]
-        if child is None:
-            break
-        node = child
-    return node
-
-
 def _error(
     message: str, *, source: str, root: yaml.Node | None, loc: Loc, key: bool = False
 ) -> StudyError:
-    node = _node_at(root, loc, key=key)
-    line = column = None
-    if node is not None:
-        line, column = node.start_mark.line + 1, node.start_mark.column + 1
+    line, column = yaml_position(root, loc, key=key)
     return StudyError(message, source=source, location=_format_loc(loc), line=line, column=column)
 
 
@@ -577,67 +552,6 @@ def _raise_validation(exc: ValidationError, *, source: str, root: yaml.Node | No
 
 
 # ----------------------------------------------------------------------------
-# YAML with positions
-# ----------------------------------------------------------------------------
-
-_Loader: type[yaml.SafeLoader] = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-
-
-def _parse_yaml(text: str, source: str) -> tuple[yaml.Node | None, object]:
-    try:
-        for event in yaml.parse(text, Loader=_Loader):
-            if isinstance(event, yaml.AliasEvent) or (
-                isinstance(event, yaml.NodeEvent) and event.anchor is not None
-            ):
-                mark = event.start_mark
-                raise StudyError(
-                    "expected plain values, got an anchor or alias (write the value out)",
-                    source=source,
-                    line=None if mark is None else mark.line + 1,
-                    column=None if mark is None else mark.column + 1,
-                )
-        loader = _Loader(text)
-        try:
-            root = loader.get_single_node()
-            if root is None:
-                return None, None
-            _check_duplicates(root, source)
-            data = loader.construct_document(root)
-        finally:
-            loader.dispose()
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        raise StudyError(
-            f"invalid YAML: {exc.problem or exc.context}",
-            source=source,
-            line=None if mark is None else mark.line + 1,
-            column=None if mark is None else mark.column + 1,
-        ) from None
-    except yaml.YAMLError as exc:
-        raise StudyError(f"invalid YAML: {exc}", source=source) from None
-    return root, data
-
-
-def _check_duplicates(node: yaml.Node, source: str) -> None:
-    if isinstance(node, yaml.MappingNode):
-        seen: set[str] = set()
-        for key, value in node.value:
-            if isinstance(key, yaml.ScalarNode):
-                if key.value in seen:
-                    raise StudyError(
-                        f"expected each key once, got {key.value[:40]!r} again",
-                        source=source,
-                        line=key.start_mark.line + 1,
-                        column=key.start_mark.column + 1,
-                    )
-                seen.add(key.value)
-            _check_duplicates(value, source)
-    elif isinstance(node, yaml.SequenceNode):
-        for item in node.value:
-            _check_duplicates(item, source)
-
-
-# ----------------------------------------------------------------------------
 # Loading
 # ----------------------------------------------------------------------------
 
@@ -656,26 +570,11 @@ def load_study(path: str | os.PathLike[str]) -> Study:
     """
     source = os.fsdecode(os.fspath(path))
     try:
-        if os.path.isdir(source):
-            raise StudyError("expected a study file, got a directory", source=source)
-        size = os.path.getsize(source)
-        if size > 16 * 2**20:
-            raise StudyError(
-                f"expected a file of at most 16 MiB, got {size / 2**20:.1f} MiB", source=source
-            )
-        raw = Path(source).read_bytes()
-    except FileNotFoundError:
-        raise StudyError("expected a study file, got no such file", source=source) from None
-    except OSError as exc:
-        raise StudyError(f"cannot read the file: {exc.strerror}", source=source) from None
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
+        root, data = read_yaml_file(source, what="study file")
+    except hexdesign.ProblemError as exc:  # the study file's own reading, as a StudyError
         raise StudyError(
-            f"expected a UTF-8 text file, got the byte 0x{raw[exc.start]:02x} at offset {exc.start}",
-            source=source,
+            exc.message, source=exc.source, location=exc.location, line=exc.line, column=exc.column
         ) from None
-    root, data = _parse_yaml(text, source)
     return _validate(data, source=source, root=root, folder=Path(source).parent)
 
 
