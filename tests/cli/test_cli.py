@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 import shapely
 
+import hexdesign
 from hexdesign.cli import main
 
 TESTS = Path(__file__).parents[1]
@@ -155,6 +156,17 @@ def test_figure3(tmp_path, capsys):
     assert main(["figure3", T0, "--leg", "2", "--out", str(out)]) == 0
     assert out.stat().st_size > 1000
     assert main(["figure3", T0, "--leg", "9", "--out", str(out)]) == 2
+
+
+def test_figure3_counts_trajectories_from_one_like_legs_and_segments(tmp_path, capsys):
+    out = tmp_path / "f3.png"
+    n = len(hexdesign.load_problem(DEMO).trajectories)
+    assert n >= 2
+    assert main(["figure3", DEMO, "--trajectory", str(n), "--out", str(out)]) == 0
+    capsys.readouterr()
+    for bad in ("0", str(n + 1)):
+        assert main(["figure3", DEMO, "--trajectory", bad, "--out", str(out)]) == 2
+        assert f"--trajectory: expected 1 to {n}, got {bad}" in capsys.readouterr().err
 
 
 def test_demo_writes_its_outputs(tmp_path, capsys):
