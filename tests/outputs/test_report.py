@@ -150,9 +150,13 @@ def test_report_json_holds_the_numbers(demo_report, tmp_path):
     n_segments = sum(max(len(t.path) - 1, 1) for t in problem.trajectories)
     assert len(lengths) == 6 * n_segments
     assert all(r["min_length"] <= r["max_length"] and r["ok"] for r in lengths)
+    # report.json counts as check --json does: trajectories and segments from 1
+    assert data["hexdesign"]["report"] == 2
+    assert {r["trajectory"] for r in lengths} == set(range(1, len(problem.trajectories) + 1))
+    assert min(r["segment"] for r in lengths) == 1
     # one group of cuts per orientation (three), five levels each
     assert [len(g["cuts"]) for g in data["workspace"]] == [5, 5, 5]
-    assert [g["trajectories"] for g in data["workspace"]] == [[0], [1], [2]]
+    assert [g["trajectories"] for g in data["workspace"]] == [[1], [2], [3]]
     assert {f["name"] for f in data["figures"]} == {f.name for f in report.figures}
     shares = data["attribution"]["shares"]
     assert sum(r["share"] for r in shares) == pytest.approx(1.0)

@@ -39,6 +39,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from hexdesign.design.choice import DesignChoice, Requirements
 
 __all__ = [
+    "REPORT_FORMAT",
     "Report",
     "ReportFigure",
     "is_report_file",
@@ -52,6 +53,21 @@ __all__ = [
 Progress = Callable[[str, int, int], None]
 
 
+#: The version of report.json's format: 2 counts trajectories and segments from 1
+#: (as ``check --json`` does); 1 counted them from 0.
+REPORT_FORMAT = 2
+
+
+def _counted_from_one(
+    table: dict[str, list[dict[str, Any]]],
+) -> dict[str, list[dict[str, Any]]]:
+    """The rows of :func:`verification_table` with trajectories and segments counted from 1."""
+    return {
+        kind: [{**r, "trajectory": r["trajectory"] + 1, "segment": r["segment"] + 1} for r in rows]
+        for kind, rows in table.items()
+    }
+
+
 def verification_table(verdict: Verdict) -> dict[str, list[dict[str, Any]]]:
     """The verdict's items as table rows, grouped by kind.
 
@@ -62,7 +78,8 @@ def verification_table(verdict: Verdict) -> dict[str, list[dict[str, Any]]]:
       ``trajectory``, ``trajectory_name``, ``segment``, ``constraint``,
       ``quantity``, ``value``, ``limit``, ``margin`` and ``ok``.
 
-    Non-finite numbers are None.
+    Non-finite numbers are None. ``trajectory`` and ``segment`` are 0-based indexes,
+    as everywhere in the library; report.json counts them from 1.
     """
     out: dict[str, list[dict[str, Any]]] = {}
     lengths: dict[tuple[Any, ...], dict[str, Any]] = {}
@@ -235,7 +252,7 @@ def make_report(
             workspace.append(
                 {
                     "orientation": list(orient),
-                    "trajectories": trajs,
+                    "trajectories": [k + 1 for k in trajs],
                     "names": [shown.trajectories[k].name or f"trajectory {k + 1}" for k in trajs],
                     "cuts": [cut.summary() for cut in cuts],
                 }
@@ -245,7 +262,7 @@ def make_report(
 
     verdict = choice.verdict
     data: dict[str, Any] = {
-        "hexdesign": {"version": __version__, "report": 1},
+        "hexdesign": {"version": __version__, "report": REPORT_FORMAT},
         "source": problem.source,
         "problem": problem_to_dict(problem),
         "regions": _regions_data(plain, inner, outer),
@@ -256,7 +273,7 @@ def make_report(
             "valid": verdict.valid,
             "margin": _json_float(verdict.margin),
             "kinds": list(verdict.kinds),
-            "by_kind": verification_table(verdict),
+            "by_kind": _counted_from_one(verification_table(verdict)),
         },
         "workspace": workspace,
         "attribution": attribution.to_dict(),
@@ -689,7 +706,7 @@ def _worst_rows(verification: dict[str, Any] | None, units: str | None) -> list[
         legs = worst.get("legs") or [worst.get("leg")]
         where = (
             f"leg{'s' if len(legs) > 1 else ''} {' and '.join(str(x) for x in legs)}, trajectory "
-            f"{worst['trajectory_name'] or worst['trajectory'] + 1}, segment {worst['segment'] + 1}"
+            f"{worst['trajectory_name'] or worst['trajectory']}, segment {worst['segment']}"
         )
         constraint = worst.get("constraint") or (
             "rho_min" if worst.get("min_length", 0) - (worst.get("rho_min") or 0) <= worst["margin"]
@@ -713,7 +730,7 @@ def _verification_tables(
             header = ["leg", "trajectory", "segment", "min length", "max length", "rho_min",
                       "rho_max", "margin", "ok"]  # fmt: skip
             rows = [
-                [r["leg"], r["trajectory_name"] or r["trajectory"] + 1, r["segment"] + 1,
+                [r["leg"], r["trajectory_name"] or r["trajectory"], r["segment"],
                  r.get("min_length"), r.get("max_length"), r.get("rho_min"), r.get("rho_max"),
                  r["margin"], r["ok"]]
                 for r in table
@@ -724,7 +741,7 @@ def _verification_tables(
                       "limit", "margin", "ok"]  # fmt: skip
             rows = [
                 [" and ".join(str(leg) for leg in r["legs"]),
-                 r["trajectory_name"] or r["trajectory"] + 1, r["segment"] + 1, r["constraint"],
+                 r["trajectory_name"] or r["trajectory"], r["segment"], r["constraint"],
                  r["quantity"], r["value"], r["limit"], r["margin"], r["ok"]]
                 for r in table
             ]  # fmt: skip
