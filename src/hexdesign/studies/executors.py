@@ -143,7 +143,15 @@ class _Futures(Backend):
         )
 
     def submit(self, key: int, chunk: list[Any]) -> None:
-        future = self.executor.submit(_run_chunk, self.function, self.study, chunk)
+        try:
+            future = self.executor.submit(_run_chunk, self.function, self.study, chunk)
+        except cf.process.BrokenProcessPool as exc:
+            # A worker died since the last results were read: the chunk fails like
+            # those in flight, and finished() restarts the pool and sends it again.
+            if not self.own:
+                raise
+            future = cf.Future()
+            future.set_exception(exc)
         self._futures[future] = (key, chunk)
 
     def pending(self) -> int:
