@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 from study_helpers import SMALL_RHO_MAX, demo_strokes, small_study
@@ -56,11 +57,19 @@ def test_a_variant_that_raises_gets_its_row_and_the_study_goes_on(inline_table) 
 def test_rows_match_the_public_api_on_the_variants_problem(inline_table) -> None:
     row = inline_table.iloc[7]  # the demo's own rho_max, lift 0: the demo itself
     assert (row["rho_max"], row["lift"]) == (demo_strokes()[1], 0.0)
-    choice = hexdesign.best_design(hexdesign.example_problem("demo"))
+    # The row is best_design's lean path, exactly ...
+    choice = hexdesign.best_design(hexdesign.example_problem("demo"), lean=True)
+    assert choice.lean
     assert (
         row["R1"] == choice.R1 and row["r1"] == choice.r1 and row["tolerance"] == choice.tolerance
     )
     assert row["area"] == choice.regions.area
+    # ... which chooses what the full search (`hexdesign design`) chooses, to the
+    # inscribed-circle search's accuracy.
+    full = hexdesign.best_design(hexdesign.example_problem("demo"))
+    acc = full.parts[0].accuracy + choice.parts[0].accuracy
+    assert row["tolerance"] == pytest.approx(full.tolerance, abs=acc)
+    assert math.dist((row["R1"], row["r1"]), (full.R1, full.r1)) <= 10 * acc
 
 
 def test_a_too_large_variant_gets_its_row(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -263,3 +272,39 @@ def test_empty_rows_carry_the_requirement_of_the_public_api(inline_table) -> Non
             choice.empty_reason,
         )
         assert math.isnan(row["R1"]) and math.isnan(row["tolerance"])
+
+
+def test_a_chunk_sent_to_a_pool_broken_meanwhile_is_sent_again(inline_table) -> None:
+    """A worker that dies between two reads of the results breaks the pool before the
+    next submit (ProcessPoolExecutor.submit then raises): the chunk is run on the new pool."""
+    import os
+    import signal
+    import time
+
+    from hexdesign.studies.evaluate import evaluate_chunk
+    from hexdesign.studies.executors import backend_for
+
+    study = parse_study(small_study())
+    items = list(enumerate(variants(study)))
+    backend = backend_for(None, evaluate_chunk, study, workers=1)
+    try:
+        backend.submit(0, items[:1])
+        rows = dict(backend.finished())
+        pid = next(iter(backend.executor._processes))  # type: ignore[attr-defined]
+        os.kill(pid, signal.SIGKILL)
+        deadline = time.monotonic() + 30
+        while not backend.executor._broken and time.monotonic() < deadline:  # type: ignore[attr-defined]
+            time.sleep(0.05)
+        assert backend.executor._broken  # type: ignore[attr-defined]
+        backend.submit(1, items[1:2])  # no BrokenProcessPool here
+        while backend.pending():
+            rows.update(backend.finished())
+    finally:
+        backend.close()
+    assert sorted(rows) == [0, 1]
+    for key in (0, 1):
+        got = pd.DataFrame(rows[key])
+        expected = inline_table.iloc[[key]].reset_index(drop=True)
+        assert got["status"].tolist() == expected["status"].tolist()
+        for column in ("R1", "r1", "tolerance"):
+            assert np.array_equal(got[column], expected[column], equal_nan=True)

@@ -55,8 +55,10 @@ Verification
 ------------
 The chosen design of every part is verified by :func:`hexdesign.check_design`,
 which shares no code with the regions, and so are ``32`` points on the best
-part's tolerance circle (shrunk by one part in 1e9 against rounding). A failed
-verification is a bug in hexdesign: :func:`best_design` then warns
+part's tolerance circle (shrunk by one part in 1e9 against rounding; those by
+:func:`hexdesign.check.check_table`, the same checks with only their yes/no and
+margin kept, and full verdicts for any that fail). A failed verification is a
+bug in hexdesign: :func:`best_design` then warns
 (``RuntimeWarning``) and the choice is falsy with the failing reasons.
 
 Examples
@@ -83,7 +85,7 @@ import numpy as np
 import shapely
 import shapely.ops
 
-from hexdesign.check import Verdict, check_designs
+from hexdesign.check import Verdict, check_designs, check_table
 from hexdesign.model.problem import Leg, Problem, Window
 from hexdesign.regions import DEFAULT_TOLERANCE, Regions, allowable_region
 
@@ -318,6 +320,15 @@ class DesignChoice:
     notes
         Plain warnings: a tolerance under the floor, a near-singular design, a
         design on the window's edge.
+    lean
+        True when chosen by ``best_design(..., lean=True)``'s fast path: the same
+        design, tolerance and verification, but :attr:`parts` holds the best part
+        only (its ``area``, ``bounds`` and ``geometry`` those of the part of the
+        region searched), :attr:`singularity_margin` is a certified lower bound
+        (the tolerance: the whole tolerance disc is certified singularity-free)
+        and :attr:`binding` is not named (``""``, or the window's edge the
+        tolerance circle reaches). :meth:`to_dict` does not say so: a study's
+        table is what uses it.
     """
 
     problem: Problem = field(repr=False)
@@ -336,6 +347,7 @@ class DesignChoice:
     binding: str = ""
     floor: float = 0.0
     notes: tuple[str, ...] = ()
+    lean: bool = False
 
     @property
     def found(self) -> bool:
@@ -556,6 +568,7 @@ def best_design(
     tolerance: float | None = None,
     regions: Regions | None = None,
     requirements: Requirements | None = None,
+    lean: bool = False,
 ) -> DesignChoice:
     """The design deepest inside the inner allowable region within the requirements, verified.
 
@@ -571,6 +584,21 @@ def best_design(
     requirements
         What a design must have to be chosen (default :class:`Requirements`:
         buildable); ``Requirements.none()`` for the whole inner region.
+    lean
+        Try the fast path first (for studies of many variants): take the deepest
+        design of the inner region (per quadrant when positive radii are required)
+        and certify it at that design only: its tolerance at least the floor, its
+        tolerance disc inside the certified singularity-free region (the same
+        quadtree restricted to the disc,
+        :func:`hexdesign.design.singularity.disc_singularity_free`), and a certified
+        bound of the sampled worst condition number (:func:`hexdesign.design.indices.condition_bound`)
+        of at most the bound over the disc widened by one cell of the conditioning
+        grid, so that every grid cell it meets is well conditioned. Then the full
+        search would choose that design too (its region within the requirements
+        holds the same deepest disc), and it is returned with
+        :attr:`DesignChoice.lean` set (best part only, no binding named, the
+        singularity margin a lower bound). Otherwise (a candidate not certified),
+        the full search runs, as without ``lean``.
 
     Returns
     -------
@@ -595,25 +623,309 @@ def best_design(
     req = requirements if requirements is not None else Requirements()
     floor = req.floor(regions.window)
     base = DesignChoice(problem, regions, (), None, "", req, floor=floor)
-    if not design_parts(regions.common):
+    if not _has_interior(regions.common):
         reason = regions.empty_reason or "the inner common region has no interior"
         return replace(base, empty_reason=reason)
     six = len(problem.legs) == 6
+    if lean:
+        fast = _lean_candidate(problem, regions, req, floor)
+        if fast is not None:
+            turned = (fast[0][0] < 0, fast[0][1] < 0)
+            choice = replace(base, parts=fast[1], turned=turned, built=_turn(problem, turned))
+            return _warn_unverified(_measure(_verify(choice), None, lean=True))
     free = _free_region(problem, regions) if six else None
     signs, parts, requirement, why = _choose(problem, regions, req, free, floor)
     if not parts:
         return replace(base, requirement=requirement, empty_reason=why)
     turned = (signs[0] < 0, signs[1] < 0)
     choice = _verify(replace(base, parts=parts, turned=turned, built=_turn(problem, turned)))
-    choice = _measure(choice, free)
+    return _warn_unverified(_measure(choice, free))
+
+
+def _has_interior(region: shapely.Geometry) -> bool:
+    """Whether :func:`design_parts` of ``region`` has a part (a polygon of positive area)."""
+    return any(
+        p.geom_type == "Polygon" and not p.is_empty and p.area > 0.0
+        for p in shapely.get_parts(region)
+    )
+
+
+def _warn_unverified(choice: DesignChoice) -> DesignChoice:
     if not choice.verified:
         warnings.warn(
             "hexdesign bug: a design inside the inner region fails check_design: "
             + "; ".join(choice.reasons()[:3]),
             RuntimeWarning,
-            stacklevel=2,
+            stacklevel=3,
         )
     return choice
+
+
+def _free_problem(problem: Problem) -> Problem:
+    """The problem whose segments the singularity-free region is certified on."""
+    if problem.turns:
+        from hexdesign.motions import sample_problem
+
+        return sample_problem(problem)
+    return problem
+
+
+def _lean_candidate(
+    problem: Problem, regions: Regions, req: Requirements, floor: float
+) -> tuple[tuple[float, float], tuple[DesignPart, ...]] | None:
+    """The design :func:`_choose` would choose, when certified cheaply; else None.
+
+    The deepest design of the inner region's best quadrant first: when its whole
+    tolerance disc meets the requirements, the region within them holds that disc,
+    so its deepest disc is that one (every other quadrant's is at most as large).
+    When only the conditioning bounds it, :func:`_lean_conditioned`. The quadrants
+    are compared in :func:`_choose`'s order, the first strictly deepest winning.
+    """
+    found = []
+    for sg, piece in _quadrants(regions.common, req.positive):
+        parts = design_parts(piece)
+        if parts:
+            found.append((sg, piece, parts[0]))
+    if not found:
+        return None
+    k = max(range(len(found)), key=lambda j: (found[j][2].tolerance, -j))
+    signs, piece, part = found[k]
+    others = max((f[2].tolerance for j, f in enumerate(found) if j != k), default=-math.inf)
+    if not (part.tolerance >= floor and part.tolerance > 0.0):
+        return None
+    if len(problem.legs) != 6:
+        return signs, (part,)
+    centre, radius = (part.R1, part.r1), part.tolerance
+    free = None
+    if req.singularity_free:
+        from hexdesign.design.singularity import FreeCertifier
+
+        free = FreeCertifier(_free_problem(problem), regions.window)
+        if not free.covers(_disc(centre, radius)):
+            return None
+    if req.max_condition is None:
+        return signs, (part,)
+    # A cell of well_conditioned's grid over the quadrant's remaining part (inside
+    # this piece's box) that meets the disc has its corners within a cell diagonal.
+    x0, y0, x1, y1 = piece.bounds
+    cell = math.hypot(x1 - x0, y1 - y0) / CONDITION_GRID
+    from hexdesign.design.indices import poses
+
+    pose_set = poses(problem, samples=CONDITION_SAMPLES)
+    if _conditioned_disc(problem, centre, radius + cell, req, pose_set):
+        return signs, (part,)
+    best = _lean_conditioned(problem, req, piece, part, pose_set, free)
+    if best is None or best.tolerance < floor or not best.tolerance > others:
+        return None
+    return signs, (best,)
+
+
+def _disc(centre: tuple[float, float], radius: float) -> shapely.Geometry:
+    """A 32-gon holding the closed disc (circumscribed)."""
+    return shapely.Point(centre).buffer(radius / math.cos(math.pi / 32), quad_segs=8)
+
+
+def _lean_conditioned(
+    problem: Problem,
+    req: Requirements,
+    piece: shapely.Geometry,
+    part: DesignPart,
+    pose_set: Any,
+    free: Any,
+) -> DesignPart | None:
+    """The deepest design of ``piece`` within the requirements, as :func:`_choose` finds it
+    (:func:`well_conditioned`'s grid), from the grid near the piece's deepest disc only.
+
+    :func:`_choose` searches ``p``, the piece within the singularity-free region,
+    in the cells of ``well_conditioned``'s grid over ``p``'s box (``free.box``)
+    whose corners are well conditioned. Any disc in ``p`` of radius ``r >= guess``
+    has its centre in the piece eroded by ``guess`` and lies within
+    ``part.tolerance`` of it (the zone); the piece's part in the zone is certified
+    free (so it is ``p``'s part there); only the grid's cells meeting the zone are
+    classified (blocks by
+    :func:`hexdesign.design.indices.condition_bounds`, the rest node by node as
+    ``well_conditioned`` does), the others are left out. The deepest disc found
+    there is the deepest overall when its radius is at least ``guess`` (tried at
+    0.95 of the piece's tolerance, then at the radius found). None when nothing is
+    found.
+    """
+    from hexdesign.sets.geoms import polygonal
+
+    assert req.max_condition is not None
+    box: tuple[float, float, float, float] | None = piece.bounds
+    if free is not None:
+        box = free.box(piece)
+        if box is None:  # the piece's free part, cell by cell
+            whole = free.part(piece)
+            if whole.is_empty or not whole.area > 0.0:
+                return None
+            box = whole.bounds
+    assert box is not None
+    x0, y0, x1, y1 = box
+    xs = np.linspace(x0, x1, CONDITION_GRID + 1)
+    ys = np.linspace(y0, y1, CONDITION_GRID + 1)
+    gx, gy = np.meshgrid(xs[:-1], ys[:-1], indexing="ij")
+    cells = shapely.box(gx, gy, gx + np.diff(xs)[:, None], gy + np.diff(ys)[None, :])
+    known = np.zeros((len(xs), len(ys)), np.int8)  # 0 unknown, 1 good, -1 bad
+    guess = 0.95 * part.tolerance
+    for _ in range(2):
+        zone = shapely.buffer(shapely.buffer(piece, -guess), part.tolerance)
+        searched = shapely.intersection(piece, zone)
+        if zone.is_empty or (free is not None and not free.covers(searched)):
+            return None
+        shapely.prepare(zone)
+        near = shapely.intersects(zone, cells)  # (G, G) cells
+        need = np.zeros_like(known, bool)
+        for di in (0, 1):
+            for dj in (0, 1):
+                need[di : di + CONDITION_GRID, dj : dj + CONDITION_GRID] |= near
+        _classify_nodes(problem, xs, ys, need & (known == 0), known, req, pose_set)
+        good = (known[:-1, :-1] == 1) & (known[1:, :-1] == 1) & (known[:-1, 1:] == 1)
+        good &= known[1:, 1:] == 1
+        bad = near & ~good
+        if bad.any():
+            searched = shapely.difference(searched, shapely.union_all(cells[bad]))
+        found = design_parts(polygonal(searched))
+        if not found:
+            return None
+        if found[0].tolerance >= guess:
+            return found[0]
+        guess = found[0].tolerance
+    return None
+
+
+def _classify_nodes(
+    problem: Problem,
+    xs: np.ndarray,
+    ys: np.ndarray,
+    need: np.ndarray,
+    known: np.ndarray,
+    req: Requirements,
+    pose_set: Any,
+) -> None:
+    """Mark the ``need``-ed grid nodes good (1) or bad (-1) in ``known``, as
+    ``criterion_values(...) <= max_condition`` does: blocks of nodes decided by
+    :func:`condition_bounds`, split down to 3 x 3 nodes, the rest evaluated."""
+    from hexdesign.design.indices import condition_bounds, criterion_values
+
+    kmax = req.max_condition
+    assert kmax is not None
+    n = len(xs) - 1
+    size = 4
+    blocks = [(i, j) for i in range(0, n, size) for j in range(0, n, size)]
+    evaluate: list[tuple[int, int, int, int]] = []
+    if size < 2:
+        evaluate = [(0, n, 0, n)]
+    while blocks and size >= 2:
+        spans = [(i, min(i + size, n), j, min(j + size, n)) for i, j in blocks]
+        spans = [s for s in spans if need[s[0] : s[1] + 1, s[2] : s[3] + 1].any()]
+        if not spans:
+            break
+        box = np.array([[xs[a], xs[b], ys[c], ys[d]] for a, b, c, d in spans])
+        centres = np.column_stack([(box[:, 0] + box[:, 1]) / 2, (box[:, 2] + box[:, 3]) / 2])
+        halves = np.column_stack([(box[:, 1] - box[:, 0]) / 2, (box[:, 3] - box[:, 2]) / 2])
+        low, high = condition_bounds(
+            problem, centres, halves, characteristic_length=req.length, pose_set=pose_set
+        )
+        blocks = []
+        for (a, b, c, d), lo, hi in zip(spans, low, high, strict=True):
+            sl = (slice(a, b + 1), slice(c, d + 1))
+            if hi <= kmax * (1.0 - 1e-9):
+                known[sl] = np.where(need[sl], 1, known[sl])
+            elif lo >= kmax * (1.0 + 1e-9):
+                known[sl] = np.where(need[sl], -1, known[sl])
+            elif size > 2:
+                half = size // 2
+                blocks += [(a, c), (a + half, c), (a, c + half), (a + half, c + half)]
+            else:
+                evaluate.append((a, b, c, d))
+        size //= 2
+    todo = np.zeros_like(need)
+    for a, b, c, d in evaluate:
+        todo[a : b + 1, c : d + 1] = True
+    todo &= need & (known == 0)
+    i, j = np.nonzero(todo)
+    if len(i):  # the nodes' own values, by the bounds of boxes of no size first
+        nodes = np.column_stack([xs[i], ys[j]])
+        low, high = condition_bounds(
+            problem,
+            nodes,
+            np.zeros_like(nodes),
+            characteristic_length=req.length,
+            pose_set=pose_set,
+        )
+        known[i, j] = np.where(
+            high <= kmax * (1.0 - 1e-9), 1, np.where(low >= kmax * (1.0 + 1e-9), -1, 0)
+        )
+        close = known[i, j] == 0
+        i, j = i[close], j[close]
+    if len(i):
+        kappa = criterion_values(
+            problem,
+            np.column_stack([xs[i], ys[j]]),
+            "dexterity",
+            characteristic_length=req.length,
+            samples=CONDITION_SAMPLES,
+        )
+        known[i, j] = np.where(kappa <= kmax, 1, -1)
+
+
+def _conditioned_disc(
+    problem: Problem,
+    centre: tuple[float, float],
+    radius: float,
+    req: Requirements,
+    pose_set: Any,
+    *,
+    depth: int = 6,
+    most: int = 256,
+) -> bool:
+    """Whether a certified bound of the sampled worst condition number is at most the
+    requirement's over the disc: boxes covering it, split where the bound is too loose
+    (up to ``depth`` times, ``most`` boxes at once). False at once when the disc's
+    centre or a point of its circle is certainly above it."""
+    from hexdesign.design.indices import condition_bounds
+
+    kmax = req.max_condition
+    assert kmax is not None
+    angles = np.linspace(0.0, 2.0 * np.pi, 16, endpoint=False)
+    probe = np.array(centre) + radius * np.column_stack([np.cos(angles), np.sin(angles)])
+    probe = np.concatenate([[centre], probe])
+    low, _ = condition_bounds(
+        problem,
+        probe,
+        np.zeros_like(probe),
+        characteristic_length=req.length,
+        pose_set=pose_set,
+    )
+    if np.any(low >= kmax * (1.0 + 1e-9)):
+        return False
+    limit = kmax * (1.0 - 1e-9)  # against rounding of the sampled values
+    boxes = np.array([centre], float)
+    half = radius
+    for _ in range(depth + 1):
+        low, high = condition_bounds(
+            problem,
+            boxes,
+            np.full_like(boxes, half),
+            characteristic_length=req.length,
+            pose_set=pose_set,
+        )
+        if np.any(low >= kmax * (1.0 + 1e-9)):
+            return False
+        todo = boxes[~(high <= limit)]
+        if not len(todo):
+            return True
+        half /= 2.0
+        offsets = half * np.array([[-1.0, -1.0], [1.0, -1.0], [-1.0, 1.0], [1.0, 1.0]])
+        boxes = (todo[:, None, :] + offsets[None]).reshape(-1, 2)
+        # Keep the boxes that meet the disc.
+        gap = np.maximum(np.abs(boxes - np.asarray(centre)) - half, 0.0)
+        boxes = boxes[np.hypot(gap[:, 0], gap[:, 1]) <= radius]
+        if len(boxes) > most:
+            return False
+    return False
+    return False
 
 
 def _free_region(problem: Problem, regions: Regions) -> shapely.Geometry:
@@ -625,11 +937,7 @@ def _free_region(problem: Problem, regions: Regions) -> shapely.Geometry:
     """
     from hexdesign.design.singularity import singularity_free_region
 
-    if problem.turns:
-        from hexdesign.motions import sample_problem
-
-        problem = sample_problem(problem)
-    return singularity_free_region(problem, window=regions.window).inner
+    return singularity_free_region(_free_problem(problem), window=regions.window).inner
 
 
 def _quadrants(common: shapely.Geometry, positive: bool) -> list[tuple[tuple[float, float], Any]]:
@@ -787,15 +1095,25 @@ def _verify(choice: DesignChoice) -> DesignChoice:
     radius = best.tolerance * _SHRINK
     ring = np.column_stack([best.R1 + radius * np.cos(angles), best.r1 + radius * np.sin(angles)])
     centres = np.array([[p.R1, p.r1] for p in parts])
-    verdicts = check_designs(problem, np.concatenate([centres, ring]))
-    parts = tuple(replace(p, verdict=v) for p, v in zip(parts, verdicts, strict=False))
-    on_ring = verdicts[len(centres) :]
+    verdicts = check_designs(problem, centres)
+    parts = tuple(replace(p, verdict=v) for p, v in zip(parts, verdicts, strict=True))
+    # The ring's yes/no and margin as arrays (check_table: the verdicts' own numbers);
+    # full verdicts only for the points that fail, for their reasons.
+    # (Motions that turn have their own certified check, which check_table lacks.)
+    if problem.turns:
+        on_ring = check_designs(problem, ring)
+        valid = np.array([v.valid for v in on_ring], bool)
+        margins = np.array([v.margin for v in on_ring], float)
+    else:
+        table = check_table(problem, ring)
+        valid, margins = table.valid, table.margin
+    failing = check_designs(problem, ring[~valid]) if not valid.all() else []
     circle = CircleCheck(
         points=CIRCLE_POINTS,
-        valid=all(on_ring),
-        margin=min((v.margin for v in on_ring), default=math.inf),
+        valid=bool(valid.all()),
+        margin=float(margins.min()),
         reasons=tuple(
-            f"R1 = {v.R1:.9g}, r1 = {v.r1:.9g}: {line}" for v in on_ring for line in v.reasons()
+            f"R1 = {v.R1:.9g}, r1 = {v.r1:.9g}: {line}" for v in failing for line in v.reasons()
         ),
     )
     built_verdict = None
@@ -805,8 +1123,15 @@ def _verify(choice: DesignChoice) -> DesignChoice:
     return replace(choice, parts=parts, circle=circle, built_verdict=built_verdict)
 
 
-def _measure(choice: DesignChoice, free: shapely.Geometry | None) -> DesignChoice:
-    """The chosen design's conditioning, singularity margin, binding constraint and warnings."""
+def _measure(
+    choice: DesignChoice, free: shapely.Geometry | None, *, lean: bool = False
+) -> DesignChoice:
+    """The chosen design's conditioning, singularity margin, binding constraint and warnings.
+
+    ``lean``: the fast path's choice, whose tolerance disc is certified free (the
+    margin is then at least the tolerance, the lower bound given) and whose
+    binding is not named (only a window's edge within reach is noted).
+    """
     from hexdesign.design.indices import criterion_values, neutral_length
 
     best = choice.parts[0]
@@ -825,7 +1150,12 @@ def _measure(choice: DesignChoice, free: shapely.Geometry | None) -> DesignChoic
     if free is not None:
         outside = shapely.difference(shapely.box(*window.bounds), free)
         margin = math.inf if outside.is_empty else float(shapely.distance(point, outside))
-    binding = _binding(choice, point, free, margin)
+    if lean:
+        if req.singularity_free and len(problem.legs) == 6:
+            margin = best.tolerance
+        binding = _window_edge(choice)
+    else:
+        binding = _binding(choice, point, free, margin)
     units = f" {problem.units}" if problem.units else ""
     floor = choice.floor or FLOOR_FRACTION * window.size
     kmax = req.max_condition or MAX_CONDITION
@@ -849,7 +1179,23 @@ def _measure(choice: DesignChoice, free: shapely.Geometry | None) -> DesignChoic
         singularity_margin=margin,
         binding=binding,
         notes=tuple(notes),
+        lean=lean,
     )
+
+
+def _window_edge(choice: DesignChoice) -> str:
+    """``"the window's edge (R1 = ...)"`` when the tolerance circle reaches one (else ``""``)."""
+    best = choice.parts[0]
+    x0, y0, x1, y1 = choice.regions.window.bounds
+    reach = best.tolerance + best.accuracy
+    edges = [
+        (abs(best.R1 - x0), f"R1 = {x0:.4g}", x0),
+        (abs(best.R1 - x1), f"R1 = {x1:.4g}", x1),
+        (abs(best.r1 - y0), f"r1 = {y0:.4g}", y0),
+        (abs(best.r1 - y1), f"r1 = {y1:.4g}", y1),
+    ]
+    near = [(d, name) for d, name, value in edges if d <= reach and value != 0.0]
+    return f"the window's edge ({min(near)[1]})" if near else ""
 
 
 def _binding(

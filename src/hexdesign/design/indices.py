@@ -82,6 +82,7 @@ __all__ = [
     "Indices",
     "Load",
     "Poses",
+    "condition_bounds",
     "criterion_values",
     "evaluate",
     "neutral_length",
@@ -388,6 +389,139 @@ def _evaluate_chunk(
             tau = -np.einsum("npji,pj->npi", jinv, wrench)  # tau = -J^-T w
             out.append(("force", np.where(singular, np.inf, np.max(np.abs(tau), axis=-1))))
     return out
+
+
+def condition_bounds(
+    problem: Problem,
+    centres: ArrayLike,
+    half_sides: ArrayLike,
+    *,
+    characteristic_length: float | None = None,
+    samples: int = DEFAULT_SAMPLES,
+    pose_set: Poses | None = None,
+) -> tuple[FloatArray, FloatArray]:
+    r"""Certified bounds on ``dexterity`` over every design of each box: (lower, upper), (n,) each.
+
+    The box ``k`` is ``centres[k] +- half_sides[k]`` in the (R1, r1) plane; the
+    bound holds at every design of it, at the sampled poses (the same poses as
+    :func:`criterion_values` with the same ``samples``: a bound on that sampled
+    worst condition number, not on the continuous one). At each pose, with
+    ``J_L(x) = [u_i, k (q_i x u_i)]`` (``q_i = R b_i``, ``k = r1 / L``) and
+    ``d`` the box's half-diagonal, every row moves by at most
+
+    * ``|du_i| <= 2 sin(theta / 2)`` with ``sin theta = |ds_i| / rho_i``,
+      ``|ds_i| <= d sqrt(lambda_max([[|a_i|^2, -a_i.q_i], [-a_i.q_i, |q_i|^2]]))``
+      (``s_i = C + r1 q_i - R1 a_i``);
+    * ``|d(k q_i x u_i)| <= |dk| |q_i| + |k| |q_i| |du_i|``, ``k``'s range over
+      the box from its corners (``k`` is monotonic in ``r1`` and in ``|R1|``);
+
+    so ``||J_L(x) - J_L(x0)||_2 <= delta``, the Frobenius norm of those bounds, and
+    by Weyl's inequality the condition number at ``x`` is at most
+    ``(sigma_max + delta) / (sigma_min - delta)`` of ``J_L(x0)`` (``inf`` where
+    that does not bound it: ``sigma_min <= delta``, or ``L`` reaches 0) and at
+    least ``(sigma_max - delta) / (sigma_min + delta)``; the worst case over the
+    poses is at most the largest upper bound and at least the largest lower bound.
+    The singular values come from the eigenvalues of ``J_L^T J_L``, widened by
+    1e-12 of the largest against their rounding.
+
+    Parameters
+    ----------
+    problem
+        A 6-legged robot and its trajectories.
+    centres, half_sides
+        Shape (n, 2) each: the boxes' centres and half-sides, length units.
+    characteristic_length
+        ``L``; default each design's neutral length (:func:`neutral_length`).
+    samples, pose_set
+        As :func:`evaluate`.
+
+    Examples
+    --------
+    >>> import hexdesign
+    >>> problem = hexdesign.example_problem("demo")
+    >>> kappa = criterion_values(problem, [(340.0, 220.0)], "dexterity", samples=9)[0]
+    >>> low, high = condition_bounds(problem, [(340.0, 220.0)], [(1.0, 1.0)], samples=9)
+    >>> bool(0.9 * kappa < low[0] <= kappa <= high[0] < 1.1 * kappa)
+    True
+    """
+    ps = pose_set if pose_set is not None else poses(problem, samples=samples)
+    x = np.asarray(centres, float).reshape(-1, 2)
+    h = np.abs(np.asarray(half_sides, float).reshape(-1, 2))
+    n = len(x)
+    if n == 0 or len(ps.centre) == 0:
+        return np.ones(n), np.ones(n) if len(ps.centre) == 0 else np.full(n, np.inf)
+    k0, dk, ok = _moment_scale_range(x, h, characteristic_length)
+    # The leg vectors and J_L at the centres.
+    q, a = ps.platform, ps.base  # (P, L, 3), (L, 3)
+    s = (
+        ps.centre[None, :, None, :]
+        + x[:, 1, None, None, None] * q[None]
+        - x[:, 0, None, None, None] * a[None, None]
+    )
+    rho = np.sqrt(np.sum(s * s, axis=-1))  # (n, P, L)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = s / rho[..., None]
+    u = np.where(np.isfinite(u), u, 0.0)
+    jac = np.concatenate([u, k0[:, None, None, None] * np.cross(q[None], u)], axis=-1)
+    eig = np.linalg.eigvalsh(np.swapaxes(jac, -1, -2) @ jac)  # (n, P, 6), ascending
+    top = eig[..., -1]
+    smax = np.sqrt(top * (1.0 + 1e-12))
+    smin = np.sqrt(np.maximum(eig[..., 0] - 1e-12 * top, 0.0))
+    smin_hi = np.sqrt(np.maximum(eig[..., 0] + 1e-12 * top, 0.0))
+    smax_lo = np.sqrt(top * (1.0 - 1e-12))
+    # |ds| <= d sqrt(lambda_max) of the Gram matrix of (a, q).
+    aa = np.sum(a * a, axis=-1)[None]  # (1, L)
+    qq = np.sum(q * q, axis=-1)  # (P, L)
+    aq = np.sum(a[None] * q, axis=-1)
+    lam = (aa + qq) / 2.0 + np.sqrt(((aa - qq) / 2.0) ** 2 + aq * aq)
+    d = np.hypot(h[:, 0], h[:, 1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = d[:, None, None] * np.sqrt(lam)[None] / rho  # sin theta
+        du = np.where(
+            ratio < 1.0,
+            ratio * np.sqrt(2.0 / (1.0 + np.sqrt(np.maximum(1.0 - ratio * ratio, 0.0)))),
+            2.0,
+        )
+    qn = np.sqrt(qq)[None]
+    dw = dk[:, None, None] * qn + np.abs(k0)[:, None, None] * qn * du
+    delta = np.sqrt(np.sum(du * du + dw * dw, axis=-1))  # (n, P)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        upper = np.where(smin > delta, (smax + delta) / (smin - delta), np.inf)
+        lower = np.maximum(smax_lo - delta, 0.0) / (smin_hi + delta)
+    high = np.max(upper, axis=-1)
+    low = np.max(np.where(np.isfinite(lower), lower, 1.0), axis=-1)
+    high = np.where(ok & np.isfinite(high), high, np.inf)
+    return np.asarray(np.where(ok, np.maximum(low, 1.0), 1.0)), np.asarray(high)
+
+
+def _moment_scale_range(
+    x: FloatArray, h: FloatArray, length: float | None
+) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
+    """``k = r1 / L`` at the boxes' centres, its largest change over them, and where ``L > 0``."""
+    n = len(x)
+    # k = r1 / L over each box: with L = (|R1| + |r1|) / 2, k increases with r1 and
+    # is monotonic in |R1|, so its range is that of the corners r1 in {lo, hi},
+    # |R1| in {smallest, largest} over the box; with a fixed L, that of r1.
+    lo, hi = x - h, x + h
+    mag_lo = np.where((lo <= 0.0) & (hi >= 0.0), 0.0, np.minimum(np.abs(lo), np.abs(hi)))
+    mag_hi = np.maximum(np.abs(lo), np.abs(hi))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if length is None:
+            k0 = x[:, 1] / neutral_length(x)
+            ends = np.stack(
+                [
+                    2.0 * y / (m + np.abs(y))
+                    for y in (lo[:, 1], hi[:, 1])
+                    for m in (mag_lo[:, 0], mag_hi[:, 0])
+                ]
+            )
+            ok = mag_lo.sum(axis=1) > 0.0
+        else:
+            k0 = x[:, 1] / length
+            ends = np.stack([lo[:, 1], hi[:, 1]]) / length
+            ok = np.ones(n, bool)
+    dk = np.maximum(np.max(ends, axis=0) - k0, k0 - np.min(ends, axis=0))  # (n,)
+    return k0, dk, ok
 
 
 def criterion_values(

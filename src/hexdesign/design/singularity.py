@@ -44,7 +44,12 @@ from hexdesign.model.problem import Problem, Window
 if TYPE_CHECKING:  # pragma: no cover
     from hexdesign.regions import Regions
 
-__all__ = ["LAMBDA_PIECES", "SingularityFreeRegion", "singularity_free_region"]
+__all__ = [
+    "LAMBDA_PIECES",
+    "FreeCertifier",
+    "SingularityFreeRegion",
+    "singularity_free_region",
+]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -204,15 +209,24 @@ def _classify(
     poly: _DesignPolynomials, xs: FloatArray, ys: FloatArray
 ) -> tuple[BoolArray, BoolArray]:
     """Which cells are certified free (every segment), which singular (some segment)."""
-    free = np.zeros(len(xs), bool)
     singular = np.zeros(len(xs), bool)
     per_block = max(1, BLOCK // (64 * len(poly.coeffs)))
     for b0 in range(0, len(xs), per_block):
         sl = slice(b0, b0 + per_block)
         singular[sl] = _certified_singular(poly, xs[sl], ys[sl])
+    free = _classify_free(poly, xs, ys, skip=singular)
+    return free, singular & ~free
+
+
+def _classify_free(
+    poly: _DesignPolynomials, xs: FloatArray, ys: FloatArray, skip: BoolArray | None = None
+) -> BoolArray:
+    """Which cells are certified free (every segment), trying the cells not ``skip``-ped."""
+    free = np.zeros(len(xs), bool)
     # Cells across R1 = 0 (always singular) stay undecided whatever the pieces.
     R1 = poly.cx + poly.hx * xs
-    todo = np.nonzero(~singular & ~((R1[:, 0] <= 0.0) & (R1[:, 1] >= 0.0)))[0]
+    across = (R1[:, 0] <= 0.0) & (R1[:, 1] >= 0.0)
+    todo = np.nonzero(~across if skip is None else ~skip & ~across)[0]
     for k in LAMBDA_PIECES:
         if not len(todo):
             break
@@ -221,7 +235,7 @@ def _classify(
             idx = todo[b0 : b0 + per_block]
             free[idx] = _certified_free(poly, xs[idx], ys[idx], _pieces(k))
         todo = todo[~free[todo]]
-    return free, singular & ~free
+    return free
 
 
 def _certified_free(
@@ -391,6 +405,143 @@ def singularity_free_region(
         counts,
         allowable is not None,
     )
+
+
+class FreeCertifier:
+    """Certified questions about ``singularity_free_region(problem, window=window).inner``,
+    answered from the quadtree's cells that meet a region only.
+
+    The quadtree of :func:`singularity_free_region` with the same ``window``,
+    ``resolution`` and ``initial``, restricted to the cells that meet the region
+    asked about: those are the same cells, classified the same way (a cell's class
+    depends on the cell alone), with the corners on the same grid. Cells across
+    ``R1 = 0`` are never free.
+
+    Examples
+    --------
+    >>> import hexdesign, shapely
+    >>> problem = hexdesign.example_problem("demo")
+    >>> free = FreeCertifier(problem, hexdesign.regions.default_window(problem))
+    >>> free.covers(shapely.Point(340, 220).buffer(20)), free.covers(shapely.box(0, 100, 50, 150))
+    (True, False)
+    >>> 0 < free.part(shapely.box(0, 100, 50, 150)).area < 50 * 50
+    True
+    >>> free.box(shapely.box(0, 100, 50, 150))[0] == free.resolution  # the cells along R1 = 0
+    True
+    """
+
+    def __init__(
+        self,
+        problem: Problem,
+        window: Window,
+        *,
+        resolution: float | None = None,
+        initial: int = 16,
+    ) -> None:
+        require_six_legs(problem, "a singularity-free region")
+        h_min = resolution if resolution is not None else window.size / 512
+        if not (h_min > 0 and math.isfinite(h_min)):
+            raise ValueError(f"resolution: expected a positive number, got {resolution!r}")
+        if initial < 1:
+            raise ValueError(f"initial: expected a positive integer, got {initial!r}")
+        self.window = window
+        self.initial = initial
+        self.h_min = h_min
+        # The smallest side the quadtree reaches: window.size / initial halved down to h_min.
+        h = window.size / initial
+        while h > h_min * (1 + 1e-9):
+            h /= 2
+        self.resolution = h
+        self._poly = _design_polynomials(problem, window)
+
+    def covers(self, region: shapely.Geometry) -> bool:
+        """Whether ``region`` (within the window) lies in the inner free region: True when
+        every cell meeting it ends free; False as soon as one is certified singular or
+        stays undecided at the smallest side (``region`` may still lie in it, touching
+        such a cell only on its boundary)."""
+        clip = shapely.intersection(region, shapely.box(*self.window.bounds))
+        if clip.is_empty:
+            return True
+        shapely.prepare(clip)
+        poly, h = self._poly, self.window.size / self.initial
+        lo = _first_cells(self.window, h)
+        bx0, by0, bx1, by1 = clip.bounds
+        while len(lo):
+            near = (lo[:, 0] <= bx1) & (lo[:, 0] + h >= bx0) & (lo[:, 1] <= by1)
+            lo = lo[near & (lo[:, 1] + h >= by0)]  # the cells whose box meets clip's box
+            boxes = shapely.box(lo[:, 0], lo[:, 1], lo[:, 0] + h, lo[:, 1] + h)
+            lo = lo[shapely.intersects(clip, boxes)]
+            xs = (np.stack([lo[:, 0], lo[:, 0] + h], axis=-1) - poly.cx) / poly.hx
+            ys = (np.stack([lo[:, 1], lo[:, 1] + h], axis=-1) - poly.cy) / poly.hy
+            rest = ~_classify_free(poly, xs, ys)
+            if not rest.any():
+                return True
+            if h <= self.h_min * (1 + 1e-9) or _certified_singular(poly, xs[rest], ys[rest]).any():
+                return False
+            h /= 2
+            offsets = h * np.array([[[0.0, 0.0]], [[1.0, 0.0]], [[0.0, 1.0]], [[1.0, 1.0]]])
+            lo = (lo[rest][None] + offsets).reshape(-1, 2)
+        return True
+
+    def part(self, region: shapely.Geometry) -> shapely.Geometry:
+        """``region`` within the inner free region (the same set as ``region & inner``)."""
+        from hexdesign.sets.geoms import polygonal
+
+        clip = shapely.intersection(region, shapely.box(*self.window.bounds))
+        if clip.is_empty:
+            return polygonal(clip)
+        tree = _quadtree(self._poly, self.window, clip, self.window.size / self.initial, self.h_min)
+        geoms, _ = _cell_unions(tree, self.window)
+        return polygonal(shapely.intersection(region, geoms["free"]))
+
+    def box(self, region: shapely.Geometry) -> tuple[float, float, float, float] | None:
+        """The bounds of ``region`` within the inner free region, when found cheaply.
+
+        Per side, ``region``'s own when its vertex there is in a free cell; on the
+        ``R1``-low side against ``R1 = 0``, the first cell edge past the cells across
+        it (never free) when a point of ``region`` on that edge is in a free cell.
+        None when a side is neither (ask :meth:`part`).
+        """
+        xy = shapely.get_coordinates(region)
+        if not len(xy):
+            return None
+        box = list(region.bounds)
+        eps = 1e-9 * self.window.size
+        ends = [int(np.argmin(xy[:, 0])), int(np.argmin(xy[:, 1]))]
+        ends += [int(np.argmax(xy[:, 0])), int(np.argmax(xy[:, 1]))]
+        dots = shapely.box(*(xy[ends] - eps).T, *(xy[ends] + eps).T)
+        sides = [0, 1, 2, 3]
+        edge = self._axis_edge()
+        if edge - self.resolution <= box[0] < edge:  # the low side is in cells across R1 = 0
+            if not self._past_axis(region, box, edge):
+                return None
+            sides = [1, 2, 3]
+        if self.covers(shapely.union_all(dots[sides])):
+            return box[0], box[1], box[2], box[3]
+        return None
+
+    def _axis_edge(self) -> float:
+        """The first edge of the finest cells past those whose closed side holds ``R1 = 0``
+        (never free); the finest cells' edges are ``R1_min + i h``."""
+        h, x0 = self.resolution, self.window.R1[0]
+        return float(x0 + (math.floor(-x0 / h + 1e-9) + 1) * h)
+
+    def _past_axis(self, region: shapely.Geometry, box: list[float], edge: float) -> bool:
+        """Move ``box[0]`` to ``edge``, past the cells across ``R1 = 0`` (whose closed sides
+        hold ``[box[0], edge)``), when a point of ``region`` on it is certified free."""
+        if not edge < box[2]:
+            return False
+        line = shapely.intersection(region, shapely.LineString([(edge, box[1]), (edge, box[3])]))
+        pts = shapely.get_coordinates(line)
+        if not len(pts):
+            return False
+        eps = 1e-9 * self.window.size
+        y = float(pts[0, 1])
+        # A probe just past the edge: the free cell holding it starts at the edge.
+        if not self.covers(shapely.box(edge + eps, y - eps, edge + 2 * eps, y + eps)):
+            return False
+        box[0] = edge
+        return True
 
 
 @dataclass

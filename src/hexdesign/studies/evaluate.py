@@ -102,7 +102,7 @@ def _evaluate(study: Study, variant: Mapping[str, Any], row: dict[str, Any], act
     with warnings.catch_warnings(record=True):
         # best_design warns when its check fails: the row says so (status "unverified")
         warnings.simplefilter("always", RuntimeWarning)
-        choice = hexdesign.best_design(problem, tolerance=study.tolerance)
+        choice = hexdesign.best_design(problem, tolerance=study.tolerance, lean=True)
     regions = choice.regions
     row["area"] = float(regions.area)
     if not choice.found:
