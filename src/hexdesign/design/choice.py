@@ -741,7 +741,7 @@ def _lean_conditioned(
     whose corners are well conditioned. Any disc in ``p`` of radius ``r >= guess``
     has its centre in the piece eroded by ``guess`` and lies within
     ``part.tolerance`` of it (the zone); the piece's part in the zone is certified
-    free (so it is ``p``'s part there); only the grid's cells meeting the zone are
+    free (so it is ``p``'s part there); only the grid's cells meeting that part are
     classified (blocks by
     :func:`hexdesign.design.indices.condition_bounds`, the rest node by node as
     ``well_conditioned`` does), the others are left out. The deepest disc found
@@ -773,8 +773,8 @@ def _lean_conditioned(
         searched = shapely.intersection(piece, zone)
         if zone.is_empty or (free is not None and not free.covers(searched)):
             return None
-        shapely.prepare(zone)
-        near = shapely.intersects(zone, cells)  # (G, G) cells
+        shapely.prepare(searched)
+        near = shapely.intersects(searched, cells)  # (G, G): the cells that can cut it
         need = np.zeros_like(known, bool)
         for di in (0, 1):
             for dj in (0, 1):

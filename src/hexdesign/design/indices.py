@@ -462,7 +462,8 @@ def condition_bounds(
     with np.errstate(divide="ignore", invalid="ignore"):
         u = s / rho[..., None]
     u = np.where(np.isfinite(u), u, 0.0)
-    jac = np.concatenate([u, k0[:, None, None, None] * np.cross(q[None], u)], axis=-1)
+    mom = np.cross(q[None], u)  # (n, P, L, 3): the moment block M, rows q_i x u_i
+    jac = np.concatenate([u, k0[:, None, None, None] * mom], axis=-1)
     eig = np.linalg.eigvalsh(np.swapaxes(jac, -1, -2) @ jac)  # (n, P, 6), ascending
     top = eig[..., -1]
     smax = np.sqrt(top * (1.0 + 1e-12))
@@ -488,10 +489,34 @@ def condition_bounds(
     with np.errstate(divide="ignore", invalid="ignore"):
         upper = np.where(smin > delta, (smax + delta) / (smin - delta), np.inf)
         lower = np.maximum(smax_lo - delta, 0.0) / (smin_hi + delta)
+    lower = np.maximum(lower, _small_moment_bound(u, mom, du, qn, np.abs(k0) + dk))
     high = np.max(upper, axis=-1)
-    low = np.max(np.where(np.isfinite(lower), lower, 1.0), axis=-1)
+    low = np.max(np.where(np.isnan(lower), 1.0, lower), axis=-1)  # inf: singular throughout
     high = np.where(ok & np.isfinite(high), high, np.inf)
     return np.asarray(np.where(ok, np.maximum(low, 1.0), 1.0)), np.asarray(high)
+
+
+def _small_moment_bound(
+    u: FloatArray, mom: FloatArray, du: FloatArray, qn: FloatArray, kbig: FloatArray
+) -> FloatArray:
+    """A lower bound on the condition number over each box, at each pose, shape (n, P).
+
+    With ``U`` and ``M`` the direction and moment blocks (``J_L = [U, k M]``):
+    ``sigma_min(J_L(x)) <= |k(x)| |M(x) v|`` for ``v`` the last right singular
+    vector of ``M`` at the centre, at most ``kbig (sigma_3(M) + |dM|)``, and
+    ``sigma_max(J_L(x)) >= sigma_max(U(x)) >= sigma_max(U) - |dU|``. Sharp where
+    ``k = r1 / L`` is small (near ``r1 = 0``), where Weyl's bound on the whole
+    matrix is not.
+    """
+    ug = np.linalg.eigvalsh(np.swapaxes(u, -1, -2) @ u)  # (n, P, 3)
+    mg = np.linalg.eigvalsh(np.swapaxes(mom, -1, -2) @ mom)
+    d_u = np.sqrt(np.sum(du * du, axis=-1))
+    d_m = np.sqrt(np.sum((qn * du) ** 2, axis=-1))
+    top = np.sqrt(ug[..., -1] * (1.0 - 1e-12)) - d_u
+    low = np.sqrt(np.maximum(mg[..., 0] + 1e-12 * mg[..., -1], 0.0)) + d_m
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = np.where(top > 0.0, top / (kbig[:, None] * low), 0.0)
+    return np.asarray(np.where(np.isnan(out), 0.0, out))
 
 
 def _moment_scale_range(
