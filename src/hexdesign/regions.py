@@ -75,6 +75,13 @@ class Regions:
         circle in ``outer - inner``, per leg and for the robot, doubled), included
         in ``error_bound``; 0 otherwise. The plain region is then the outer one
         (exact at the sample poses). See ``docs/method.md``, "Motions that turn".
+    interference_margin
+        For problems with motions that turn and link interference: the margin ``mu``
+        (length unit) by which the inner region's links keep clear at the sample
+        poses beyond the link diameter, at the largest ``|r1|`` of the window
+        (:mod:`hexdesign.motions.interference`): the inner region holds every design
+        whose least clearance over the motions exceeds the diameter by ``mu`` plus the
+        thick-link tolerance (``2 mu`` on reorienting segments). 0 otherwise.
     """
 
     problem: Problem
@@ -88,6 +95,7 @@ class Regions:
     empty_reason: str = ""
     leg_reasons: tuple[str, ...] = field(default=())
     gap: float = 0.0
+    interference_margin: float = 0.0
 
     @property
     def is_empty(self) -> bool:
@@ -152,6 +160,8 @@ class Regions:
             "window": {"R1": list(self.window.R1), "r1": list(self.window.r1)},
             "error_bound": self.error_bound,
             "bound": self.bound,
+            "gap": self.gap,
+            "interference_margin": self.interference_margin,
             "legs": [
                 {
                     "leg": i + 1,
@@ -369,7 +379,8 @@ def _turning_region(
     chosen: Bound = "inner" if bound == "inner" else "outer"
     ctx = Context(problem, sample_geometry(problem), win.bounds, eps, chosen)
     regions = _combine(ctx, by_bound[chosen], tolerance, win, gap)
-    return replace(regions, bound=bound)
+    margin = turning.interference.margin if turning.interference is not None else 0.0
+    return replace(regions, bound=bound, interference_margin=margin)
 
 
 def _own_displacement(ctx: Context, kinds: dict[str, KindRegion]) -> float:

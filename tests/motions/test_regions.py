@@ -9,7 +9,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import hexdesign
-from hexdesign.model.errors import ProblemError
 from hexdesign.model.loading import parse_problem
 
 from . import bruteforce as bf
@@ -138,12 +137,6 @@ def test_degenerate_workspaces_inner_is_safe(ws) -> None:
     for R1, r1 in _points_in(inner.common, 5, seed=3):
         found = bf.worst(problem, R1, r1, k=5, n_random=100, refine=2)
         assert max(v for v, _ in found.values()) <= 1e-9
-
-
-def test_interference_over_turning_motions_is_refused() -> None:
-    problem = lengths_problem(interference=True)
-    with pytest.raises(ProblemError, match="interference over workspaces"):
-        hexdesign.allowable_region(problem)
 
 
 def test_design_and_indices_accept_turning_problems() -> None:

@@ -173,6 +173,13 @@ def print_summary(regions: Regions, out: TextIO) -> None:
     for leg in s["legs"]:
         state = "empty" if leg["empty"] else f"area {leg['area']:.6g}  {_fmt_bounds(leg['bounds'])}"
         print(f"  leg {leg['leg']}: {state}", file=out)
+    if regions.interference_margin > 0.0:
+        print(
+            "  link interference over turning motions: inner region certified with a "
+            f"clearance margin of {regions.interference_margin:.3g} (inner/outer band "
+            f"{regions.gap:.3g})",
+            file=out,
+        )
     if regions.is_empty:
         print("whole robot: EMPTY", file=out)
         print(f"  because {regions.empty_reason}", file=out)

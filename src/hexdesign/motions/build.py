@@ -10,8 +10,8 @@ import shapely
 
 from hexdesign.constraints import KindRegion
 from hexdesign.geometry import StackedGeometry
-from hexdesign.model.errors import ProblemError
 from hexdesign.model.problem import Problem
+from hexdesign.motions.interference import InterferenceBounds, interference_bounds
 from hexdesign.motions.poses import Grid, Motion, cells_for, grid, turning_motions
 from hexdesign.motions.sets import joint_region, length_region, pose_geometry
 from hexdesign.sets import overlay
@@ -35,11 +35,14 @@ class TurningKinds:
         the sample poses, so it holds every design that works at every pose).
     grids
         The grids used, one per motion.
+    interference
+        The interference kind's bounds and their margin, when the problem asks for it.
     """
 
     inner: dict[str, KindRegion]
     outer: dict[str, KindRegion]
     grids: tuple[Grid, ...]
+    interference: InterferenceBounds | None = None
 
     @property
     def nodes(self) -> int:
@@ -82,18 +85,8 @@ def turning_kinds(
     ``eps`` is the polygons' error bound and the margins' target (length unit);
     ``resolution``, if given, sets the cells along each motion's widest parameter.
 
-    Raises
-    ------
-    ProblemError
-        If the problem asks for link interference (not computed over turning motions).
+    Link interference, when asked for: :func:`hexdesign.motions.interference.interference_bounds`.
     """
-    if problem.interference is not None:
-        raise ProblemError(
-            "link interference over workspaces and reorienting paths is not computed yet:"
-            " remove 'interference', or give the turning motions as constant-orientation"
-            " trajectories",
-            source=problem.source,
-        )
     dmax = (max(abs(window[0]), abs(window[2])), max(abs(window[1]), abs(window[3])))
     grids = []
     for motion in turning_motions(problem):
@@ -106,7 +99,11 @@ def turning_kinds(
     if _joints_apply(problem):
         inner["joints"] = joint_region(problem, grids, window, eps, "inner")
         outer["joints"] = joint_region(problem, grids, window, eps, "outer")
-    return TurningKinds(inner, outer, tuple(grids))
+    links = None
+    if problem.interference is not None:  # hook: hexdesign.motions.interference
+        links = interference_bounds(problem, window, eps)
+        inner["interference"], outer["interference"] = links.inner, links.outer
+    return TurningKinds(inner, outer, tuple(grids), links)
 
 
 def band_width(outer: shapely.Geometry, inner: shapely.Geometry, *, scale: float) -> float:
