@@ -23,6 +23,7 @@ from . import bruteforce as bf
 from .cases import legs, workspace
 
 TOL = 3e-3
+WINDOW = {"R1": [0, 60], "r1": [0, 60]}
 
 
 def _segment_distance(P0, P1, Q0, Q1):
@@ -111,7 +112,9 @@ def least_clearance(problem: Problem, R1: float, r1: float, *, k: int = 5, seed:
             for j in np.argsort(g)[:3]:
 
                 def h(z, ti=ti, s=s):
-                    return float(clearance(problem, R1, r1, *bf.segment_poses(problem, ti, s, z))[0])
+                    return float(
+                        clearance(problem, R1, r1, *bf.segment_poses(problem, ti, s, z))[0]
+                    )
 
                 res = minimize(h, [lam[j]], method="L-BFGS-B", bounds=[(0.0, 1.0)])
                 best = min(best, float(res.fun))
@@ -123,6 +126,7 @@ def _problem(d: float, **over) -> Problem:
         "legs": legs(),
         "workspaces": [workspace(**over)],
         "interference": {"link_diameter": d},
+        "window": WINDOW,
     }
     return parse_problem(data)
 
@@ -135,6 +139,7 @@ def _segment_problem(d: float) -> Problem:
                 {"path": [[0, 0, 36], [2, 1, 40]], "orientation": [[0, 0, 0], [20, 6, -20]]}
             ],
             "interference": {"link_diameter": d},
+            "window": WINDOW,
         }
     )
 
@@ -231,7 +236,7 @@ def test_reorienting_segment_inner_is_clear() -> None:
 
 
 def test_equal_end_orientations_give_todays_region() -> None:
-    base = {"legs": legs(), "interference": {"link_diameter": 2.0}}
+    base = {"legs": legs(), "interference": {"link_diameter": 2.0}, "window": WINDOW}
     path = [[0, 0, 36], [2, 1, 40]]
     same = parse_problem(
         {**base, "trajectories": [{"path": path, "orientation": [[10, 5, -10]] * 2}]}
@@ -246,22 +251,18 @@ def test_equal_end_orientations_give_todays_region() -> None:
 
 def test_a_workspace_of_one_pose_is_todays_pose() -> None:
     ws = workspace(translation={}, rotation={}, orientation=[20, 7, -20], pivot=[1, 2, 9])
-    one = parse_problem(
-        {"legs": legs(), "workspaces": [ws], "interference": {"link_diameter": 2.0}}
-    )
-    pose = parse_problem(
-        {
-            "legs": legs(),
-            "trajectories": [{"path": [ws["centre"]], "orientation": [20, 7, -20]}],
-            "interference": {"link_diameter": 2.0},
-        }
-    )
-    a = hexdesign.allowable_region(one, tolerance=TOL, bound="inner")
-    b = hexdesign.allowable_region(pose, tolerance=TOL, bound="inner", window=a.window)
-    assert a.interference_margin == 0.0
-    ka, kb = a.kinds["interference"].common, b.kinds["interference"].common
-    # The same pose, the same diameter: only the quadtree's tolerance differs.
-    assert ka.symmetric_difference(kb).area <= 0.02 * kb.area
+    for d in (0.0, 2.0):
+        base = {"legs": legs(), "interference": {"link_diameter": d}, "window": WINDOW}
+        one = parse_problem({**base, "workspaces": [ws]})
+        path = [{"path": [ws["centre"]], "orientation": [20, 7, -20]}]
+        pose = parse_problem({**base, "trajectories": path})
+        for bound in ("inner", "outer"):
+            a = hexdesign.allowable_region(one, tolerance=TOL, bound=bound)
+            b = hexdesign.allowable_region(pose, tolerance=TOL, bound=bound)
+            assert a.interference_margin == 0.0
+            ka, kb = a.kinds["interference"].common, b.kinds["interference"].common
+            # The same pose and diameter: exact (d = 0), or the quadtree's tolerance.
+            assert ka.symmetric_difference(kb).area <= (0.02 if d else 1e-9) * kb.area, (d, bound)
 
 
 @pytest.mark.parametrize(

@@ -354,7 +354,7 @@ def _bands(window: Window, n: int) -> list[Window]:
 
 
 def _inner_forbidden(
-    problem: Problem, nodes: list[_Nodes], d: float, window: Window, tol: float
+    problem: Problem, nodes: list[_Nodes], d: float, window: Window, eps: float, tol: float
 ) -> tuple[list[shapely.Geometry], float]:
     """The forbidden set of every pair for the inner region, and the largest margin used.
 
@@ -363,6 +363,9 @@ def _inner_forbidden(
     """
     plist = pairs(problem)
     rot, starts, ends = _node_arrays(nodes, "inner")
+    if d == 0.0 and float(np.max(_diameters(problem, nodes, d, (window[1], window[3])))) == 0.0:
+        # No margin (poses only) and no thickness: the exact sets, from outside.
+        return pair_regions(_context(problem, rot, starts, ends, window, eps, "inner", 0.0)), 0.0
     scale = overlay.scale_of(window)
     win = shapely.box(*window)
     base = _context(problem, rot, starts, ends, window, tol, "inner", max(d, 1e-300))
@@ -474,7 +477,7 @@ def interference_bounds(
     # The quadtree's own tolerance need not be much finer than the margin: it costs time.
     size = max(window[2] - window[0], window[3] - window[1])
     tol = clearance_tolerance(min(max(eps, 0.25 * mu_all), 1e-2 * size), window)
-    inner, mu = _inner_forbidden(problem, nodes, d, window, tol)
+    inner, mu = _inner_forbidden(problem, nodes, d, window, eps, tol)
     outer = _outer_forbidden(problem, nodes, d, window, eps, tol)
     return InterferenceBounds(
         _kind_region(problem, plist, inner, window),
