@@ -44,6 +44,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hexdesign.check.core import CheckItem, FloatArray, Verdict, Where
+from hexdesign.check.turning_links import link_items, link_motions
 from hexdesign.geometry import base_directions, matrix_from_euler, platform_directions
 from hexdesign.model.errors import ProblemError
 from hexdesign.model.problem import Problem, Trajectory
@@ -519,9 +520,10 @@ def check_turning(
     Raises
     ------
     ProblemError
-        For the kinds not verified over turning motions (interference, singularity).
+        For the kinds not verified over turning motions (singularity). Link
+        interference: :mod:`hexdesign.check.turning_links`.
     """
-    other = [k for k in kinds if k not in ("length", "joints")]
+    other = [k for k in kinds if k not in ("length", "joints", "interference")]
     if other:
         raise ProblemError(
             f"the {' and '.join(other)} check over workspaces and reorienting paths is not"
@@ -537,5 +539,8 @@ def check_turning(
         items = list(base[j].items) if base is not None else []
         for m in motions:
             items.extend(_items(m, problem, rows, float(R1), float(r1)))
+        if "interference" in kinds:  # hexdesign.check.turning_links
+            for lm in link_motions(problem):
+                items.extend(link_items(problem, lm, float(R1), float(r1), check_constant))
         verdicts.append(Verdict(float(R1), float(r1), tuple(items), kinds))
     return verdicts
