@@ -280,3 +280,69 @@ def test_degenerate_workspaces_inner_is_clear(over) -> None:
     assert not kind.is_empty
     for R1, r1 in _designs(kind, 4, seed=9):
         assert least_clearance(problem, R1, r1, k=4) >= 1.5 - 1e-9, (R1, r1)
+
+
+def _pair_clearance(problem: Problem, R1, r1, item) -> float:
+    """The test's own clearance of the item's pair at the item's pose."""
+    if problem.workspaces:
+        R, C = bf.workspace_poses(problem, problem.workspaces[0], np.array(item.pose))
+    else:
+        R, C = bf.segment_poses(problem, 0, item.segment, np.array(item.pose))
+    A, b = _attachments(problem, R1, r1)
+    i, j = (k - 1 for k in item.legs)
+    B = C[0][None, :] + b @ R[0].T  # (L, 3)
+    return float(_segment_distance(A[i : i + 1], B[i : i + 1], A[j : j + 1], B[j : j + 1])[0])
+
+
+def _crossing_problem() -> Problem:
+    """Links of no thickness whose chords cross: they meet for most designs."""
+    crossing = [
+        {"alpha": 120 * k + 15 * s, "beta": 120 * k - 25 * s, "rho_min": 30, "rho_max": 46}
+        for k in range(3)
+        for s in (-1, 1)
+    ]
+    return parse_problem(
+        {"legs": crossing, "workspaces": [workspace()], "interference": True, "window": WINDOW}
+    )
+
+
+@pytest.mark.parametrize(
+    ("case", "verdicts"),
+    [
+        ("workspace", (True, False)),
+        ("segment", (True, False)),
+        ("thin", (True,)),
+        ("crossing", (False,)),
+    ],
+)
+def test_check_is_certified_against_the_brute_force(case, verdicts) -> None:
+    problem = {
+        "workspace": lambda: _problem(2.0),
+        "segment": lambda: _segment_problem(2.0),
+        "thin": lambda: _problem(0.0),
+        "crossing": _crossing_problem,
+    }[case]()
+    d = problem.interference.link_diameter
+    rng = np.random.default_rng(11)
+    # Links of no thickness that nearly touch take many cells: fewer, less extreme designs.
+    n, lo, hi = (14, 3, 40) if d else (4, 10, 30)
+    designs = np.column_stack([rng.uniform(lo, hi, n), rng.uniform(lo, hi, n)])
+    seen = {True: 0, False: 0}
+    for R1, r1 in designs:
+        verdict = hexdesign.check_design(problem, R1, r1, kinds=("interference",))
+        items = [it for it in verdict.items if it.motion]
+        assert len(items) == 15 and all(it.kind == "interference" for it in items)
+        found = least_clearance(problem, R1, r1, k=4)
+        for it in items:
+            if not it.certain:
+                continue
+            if it.margin >= 0:  # certified: a lower bound of the least clearance
+                assert it.value <= found + 1e-9 or it.value <= _pair_clearance(problem, R1, r1, it)
+            else:  # the witness really interferes
+                got = _pair_clearance(problem, R1, r1, it)
+                assert got < d or (d == 0 and got <= 1e-9 * 40), (R1, r1, it)
+        if all(it.certain for it in items):
+            seen[bool(verdict)] += 1
+            if bool(verdict):
+                assert found >= d - 1e-9 and (d > 0 or found > 0)
+    assert all(seen[v] for v in verdicts), seen
