@@ -346,3 +346,18 @@ def test_check_is_certified_against_the_brute_force(case, verdicts) -> None:
             if bool(verdict):
                 assert found >= d - 1e-9 and (d > 0 or found > 0)
     assert all(seen[v] for v in verdicts), seen
+
+
+def test_cli_check_prints_the_witness_pose(tmp_path, capsys) -> None:
+    import yaml
+
+    from hexdesign.cli import main
+    from hexdesign.model.loading import problem_to_dict
+
+    path = tmp_path / "crossing.yaml"
+    path.write_text(yaml.safe_dump(problem_to_dict(_crossing_problem())))
+    assert main(["check", str(path), "--R1", "12", "--r1", "8"]) == 1
+    out = capsys.readouterr().out
+    assert "INVALID" in out
+    assert "FAILS: link_diameter of legs 1 and 2 over workspace " in out
+    assert "at the pose (t_x, t_y, t_z, u, v, w) = (" in out

@@ -222,6 +222,13 @@ def _position(problem: Any, item: Any, lam: float) -> tuple[float, float, float]
     return tuple(a + lam * (b - a) for a, b in zip(m1, m2, strict=True))
 
 
+def _pose(pose: tuple[float, ...]) -> str:
+    """``(t_x, t_y, t_z, u, v, w) = (...)`` (angles in degrees), or ``lambda = ...``."""
+    if len(pose) == 1:
+        return f"lambda = {pose[0]:.6g}"
+    return "(t_x, t_y, t_z, u, v, w) = (" + ", ".join(f"{c:.4g}" for c in pose) + ")"
+
+
 def _xyz(p: tuple[float, float, float]) -> str:
     return "(" + ", ".join(f"{c:.4g}" for c in p) + ")"
 
@@ -265,11 +272,14 @@ def _print_verdict(problem: Any, v: Any, detailed: bool, table: bool) -> None:
     for item in v.failures:
         unit = _unit(problem, item.kind)
         relation = ">" if item.bound == "upper" else "<"
-        spans = "; ".join(
-            f"for lambda in [{lo:.4g}, {hi:.4g}], from (x, y, z) = "
-            f"{_xyz(_position(problem, item, lo))} to {_xyz(_position(problem, item, hi))}"
-            for lo, hi in item.failing
-        )
+        if getattr(item, "motion", ""):  # a turning motion: the witness pose
+            spans = f"at the pose {_pose(item.pose)}, (x, y, z) = {_xyz(item.where.point)}"
+        else:
+            spans = "; ".join(
+                f"for lambda in [{lo:.4g}, {hi:.4g}], from (x, y, z) = "
+                f"{_xyz(_position(problem, item, lo))} to {_xyz(_position(problem, item, hi))}"
+                for lo, hi in item.failing
+            )
         print(
             f"  FAILS: {item.constraint} of {_where(item)}: {item.quantity} {item.value:.6g} "
             f"{relation} {item.limit:.6g} {unit}" + (f", {spans}" if spans else "")
