@@ -114,10 +114,14 @@ def test_a_workspace_of_one_pose_checks_as_todays_pose() -> None:
         assert a.margin == pytest.approx(b.margin, abs=1e-9)
 
 
-def test_interference_and_singularity_are_refused() -> None:
+def test_singularity_is_refused_and_interference_is_checked() -> None:
     problem = lengths_problem()
     with pytest.raises(ProblemError, match="not implemented"):
-        check_design(problem, 20, 20, kinds=("length", "interference"))
+        check_design(problem, 20, 20, kinds=("length", "singularity"))
+    # Link interference over turning motions: tests/motions/test_interference.py.
+    verdict = check_design(problem, 20, 20, kinds=("length", "interference"))
+    links = [it for it in verdict.items if it.kind == "interference" and it.motion]
+    assert len(links) == 15 and all(it.certain for it in links)
 
 
 @settings(max_examples=15)
