@@ -255,3 +255,49 @@ def test_thick_bounds_are_nested(case):
     size = _regions(case).window.size
     for a, b in zip(inner.legs, outer.legs, strict=True):
         assert shapely.difference(a, b.buffer(1e-9 * size)).area <= 1e-9 * size**2
+
+
+def _near_boundary(geom: Any, n: int, spread: float, rng: np.random.Generator) -> np.ndarray:
+    """``n`` designs scattered within ``spread`` of the boundary of ``geom``: (n, 2)."""
+    line = geom.boundary
+    along = shapely.line_interpolate_point(line, rng.uniform(0.0, 1.0, n), normalized=True)
+    xy = shapely.get_coordinates(along)
+    return xy + rng.uniform(-spread, spread, (n, 2))
+
+
+@pytest.mark.parametrize("case", list(THICK))
+def test_thick_gap_between_the_bounds_is_within_tau(case):
+    # The certified bound of the band (a gap e <= tau (2 d - tau) between the linear
+    # lower and upper bounds of G^2): every design in the outer region but not in the
+    # inner one has |G - d| <= tau; next to the boundary, the inner region keeps no
+    # design closer than d and the outer one leaves out none at d or more. Sampled
+    # where it can fail: on both bounds' boundaries, within a few tau.
+    problem = THICK[case].problem
+    inner, outer = _regions(case, "inner"), _regions(case, "outer")
+    tau = clearance_tolerance(inner.error_bound, inner.window.bounds)
+    e = bf.sampling_error(problem, N_LAMBDA)
+    tiny = 1e-9 * inner.window.size
+    rng = np.random.default_rng(15)
+    in_gap = 0
+    for k in range(len(problem.legs)):
+        a, b = inner.kinds["interference"].legs[k], outer.kinds["interference"].legs[k]
+        if b.is_empty:
+            continue
+        xy = np.concatenate(
+            [_near_boundary(g, 600, 3 * tau, rng) for g in (a, b) if not g.is_empty]
+        )
+        x0, y0, x1, y1 = inner.window.bounds
+        xy = xy[(xy[:, 0] > x0) & (xy[:, 0] < x1) & (xy[:, 1] > y0) & (xy[:, 1] < y1)]
+        G = bf.clearance(problem, xy[:, 0], xy[:, 1], N_LAMBDA)
+        mine = [p for p, pair in enumerate(bf.leg_pairs(problem)) if k in (pair.i, pair.j)]
+        m = G[:, mine].min(axis=1) - problem.interference.link_diameter
+        keep_in, keep_out = _inside(a, xy[:, 0], xy[:, 1]), _inside(b, xy[:, 0], xy[:, 1])
+        assert not (keep_in & (m < -tiny)).any(), f"{case} leg {k + 1}: inner keeps G < d"
+        assert not (~keep_out & (m >= e + tiny)).any(), f"{case} leg {k + 1}: outer drops G >= d"
+        gap = keep_out & ~keep_in
+        in_gap += int(gap.sum())
+        assert (m[gap] >= -tau - tiny).all() and (m[gap] <= tau + e + tiny).all(), (
+            f"{case} leg {k + 1}: a design between the bounds has |G - d| > tau = {tau!r}: "
+            f"{m[gap].min()!r} .. {m[gap].max()!r}"
+        )
+    assert in_gap > 20  # the sample reaches the gap

@@ -92,22 +92,32 @@ concave functions, concave, and on each half (triangle) of a square cell of side
 ``UB - LB`` is a concave quadratic on the triangle, maximised in closed form, and of
 second order in ``h``. A quadtree over the window marks a cell forbidden when the
 maximum of ``UB`` over it (at a corner: ``UB`` is convex) is below ``d^2``, allowed when
-the minimum of ``LB`` is at least ``d^2``, and refines the others until
-``max (UB - LB) + kappa h^2 / 2 <= tau d``. For a design ``x`` that the final polygons
-classify wrongly, ``LB(x) < d^2 <= UB(x)`` up to the ``kappa h^2 / 2`` of the polygons'
-straight edges, so ``|G(x) - d| <= (UB - LB) / d <= tau``: its true clearance is within
-``tau`` (:func:`clearance_tolerance`) of the link diameter. ``G`` is also
+the minimum of ``LB`` is at least ``d^2``, and refines the others until the gap ``e``
+between the polygons' lower and upper bounds of ``G2`` is at most
+``e_max = tau (2 d - tau)`` (:func:`~hexdesign.constraints.interference.thick.gap_budget`).
+For a design ``x`` that the final polygons classify wrongly, ``low(x) < d^2 <= up(x)``
+with ``low <= G2 <= up`` and ``up - low <= e``: if ``G >= d``, ``G - d <= e / (2 d)``;
+if ``G < d``, ``G^2 >= d^2 - e`` and ``d - G <= d - sqrt(d^2 - e_max) = tau``. Its true
+clearance is within ``tau`` (:func:`clearance_tolerance`) of the link diameter. On a
+cell kept with its own bounds (near kinks) ``e = max (UB - LB) + kappa h^2 / 2``, the
+second term the polygons' straight edges (tangents of ``LB`` from outside, chords of
+``UB`` from inside, one or the other at a design). ``G`` is also
 ``sqrt(kappa)``-Lipschitz in ``(R1, r1)``, which makes the first-order gap, and so the
 criterion, hold below a computable cell size: the refinement ends.
 
 The undecided cells are all refined to one *band level* (the first at which 97% of them
-meet the criterion; the rest, near kinks of ``G`` where the minimiser jumps, go deeper
-on their own). On the band, each grid vertex carries one value of ``G2`` (the least
-over every segment evaluated there) and the boundary is drawn by marching triangles
-on the shifted values ``G2 - kappa h^2 / 2`` (a linear lower bound, for the forbidden
-set from outside) or ``G2 + E`` (``E`` the largest ``UB - LB`` of the band: a linear
-upper bound, for the forbidden set from inside), with edge crossings computed from
-the edge's ends in a fixed order. Neighbouring pieces and the leaf boxes (given a
+meet the band's criterion; the rest, near kinks of ``G`` where the minimiser jumps, go
+deeper on their own). On the band, each grid vertex carries one value of ``G2`` (the
+least over every segment evaluated there), ``ell`` is its linear interpolant on each
+triangle, and the boundary is drawn by marching triangles on the shifted values
+``G2 - kappa h^2 / 2`` (``ell - kappa h^2 / 2 <= LB``: a linear lower bound, for the
+forbidden set from outside) or ``G2 + E`` (a linear upper bound, for the forbidden set
+from inside: ``UB - ell`` is convex, so at most its largest corner value on the
+triangle, and ``E`` is the largest such excess over the band's cells). The gap is
+``e = E + kappa h^2 / 2``: ``UB - ell`` is ``0`` at the corner whose configuration
+``UB`` uses and of second order at the others, so this is about half the cell's
+``max (UB - LB) + kappa h^2 / 2`` (docs/performance.md, "Thick links"). Edge crossings
+are computed from the edge's ends in a fixed order. Neighbouring pieces and the leaf boxes (given a
 vertex at every band-level grid point of their edges) then share their vertices
 exactly, and the forbidden set of a pair is one fast coverage union.
 

@@ -278,6 +278,31 @@ def clearance_tolerance(eps: float, window: tuple[float, float, float, float]) -
     return max(float(eps), THICK_RELATIVE_TOLERANCE * size)
 
 
+def gap_budget(d: float, tau: float) -> float:
+    """The largest gap ``e`` between certified bounds of ``G2`` that keeps ``|G - d| <= tau``.
+
+    A design the polygons classify wrongly has ``low < d^2 <= up`` and ``G^2`` in
+    ``[low, up]`` with ``up - low <= e``. If ``G >= d``, ``G - d <= e / (2 d)``; if
+    ``G < d``, ``G^2 >= d^2 - e`` and ``d - G <= d - sqrt(d^2 - e)``. Both are at most
+    ``tau`` for ``e = tau (2 d - tau)`` when ``tau < d`` (``2 tau d`` otherwise: then
+    ``d - G <= d <= tau``), about twice the ``tau d`` of dividing by ``d`` alone.
+
+    >>> gap_budget(3.0, 0.5)
+    2.75
+    """
+    return tau * (2.0 * d - tau) if tau < d else 2.0 * tau * d
+
+
+def clearance_error(e: float, d: float) -> float:
+    """The clearance error, in length units, of a gap ``e`` between bounds of ``G2``
+    (see :func:`gap_budget`, whose budget it maps back to ``tau``).
+
+    >>> round(clearance_error(gap_budget(3.0, 0.01), 3.0), 12)
+    0.01
+    """
+    return max(d - math.sqrt(max(d * d - e, 0.0)), e / (2.0 * d))
+
+
 def _project_to_triangle(p: FloatArray, A: FloatArray, B: FloatArray, C: FloatArray) -> FloatArray:
     """The nearest point of triangle ABC to each point ``p`` (all (n, 2))."""
 
@@ -409,7 +434,7 @@ class _Leaves:
     allowed: IntArray  # (n, 4): the same for allowed cells
     band: IntArray  # (n, 3): variant, ix, iy of the band cells (level band_level)
     band_values: FloatArray  # (n, 4): the clipped squared clearance H at their corners
-    band_error: FloatArray  # (V,): per variant, the largest max_T (UB - LB) over band cells
+    band_error: FloatArray  # (V,): per variant, the largest max_T max (UB - ell) over band cells
     kink: IntArray  # (n, 3): variant, ix, iy of the cells (at band_level) refined further
     kink_forbidden: tuple[IntArray, FloatArray]  # variant, rect of forbidden cells inside them
     kink_final: _Final
@@ -564,11 +589,12 @@ def _settle_undecided(
     cells that pass, or reach the last level, are kept with their bounds (:class:`_Final`).
     """
     Ls, ms, rect, kap = bounds
-    err, lower, upper = _second_order(
+    err, lower, upper, excess = _second_order(
         H[und], [L[und] for L in Ls], [m[und] for m in ms], rect[und], kap[und], h
     )
+    budget = gap_budget(d, tau)
     total = err + 0.5 * kap[und] * h * h
-    passes = total <= tau * d
+    passes = total <= budget
     if tree.band_level >= 0:  # in the kinks
         final = passes | last
         if final.any():
@@ -578,24 +604,29 @@ def _settle_undecided(
                     cells.v[f_idx], rect[f_idx], lower[final], upper[final], np.full(len(f_idx), h)
                 )
             )
-            tree.worst = max(tree.worst, float(total[final].max()) / d)
+            tree.worst = max(tree.worst, clearance_error(float(total[final].max()), d))
         return und[~final]
+    # On the band the polygons follow the linear interpolant ell of H: from outside
+    # ell - kappa h^2 / 2 <= LB, from inside ell + E >= UB (E the band's largest excess),
+    # a gap of E + kappa h^2 / 2 (module docstring).
+    band_gap = np.maximum(excess, 0.0) + 0.5 * kap[und] * h * h
+    passes = band_gap <= budget
     if not (passes.mean() >= PASS_FRACTION or last):
         return und
     tree.band_level = level
     good, bad = und[passes], und[~passes]
     tree.band = np.stack([cells.v[good], cells.x[good], cells.y[good]], axis=1)
     tree.band_values = H[good]
-    np.maximum.at(tree.band_error, cells.v[good], err[passes])
+    np.maximum.at(tree.band_error, cells.v[good], np.maximum(excess[passes], 0.0))
     if len(good):
-        tree.worst = max(tree.worst, float(total[passes].max()) / d)
+        tree.worst = max(tree.worst, clearance_error(float(band_gap[passes].max()), d))
     tree.kink = np.stack([cells.v[bad], cells.x[bad], cells.y[bad]], axis=1)
     if last and len(bad):
         sel = ~passes
         tree.finals.append(
             _Final(cells.v[bad], rect[bad], lower[sel], upper[sel], np.full(len(bad), h))
         )
-        tree.worst = max(tree.worst, float(total[sel].max()) / d)
+        tree.worst = max(tree.worst, clearance_error(float(total[sel].max()), d))
         return np.zeros(0, np.intp)
     return bad
 
@@ -675,6 +706,7 @@ def _quadtree(
     nx = max(1, math.ceil((xmax - xmin) / h0 - 1e-9))
     ny = max(1, math.ceil((ymax - ymin) / h0 - 1e-9))
     d2 = d * d
+    budget = gap_budget(d, tau)
     K = np.sqrt(var.kappa)
     # Below this size the first-order (Lipschitz) error alone is at most tau.
     h_min = tau / (4.0 * float(K.max(initial=2.0)))
@@ -715,7 +747,7 @@ def _quadtree(
         und = np.flatnonzero(~forbidden & ~allowed)
         last = level == max_level
         # The criterion needs kappa h^2 / 2 <= tau d: no use trying before.
-        if len(und) and (last or in_kink or 0.5 * float(var.kappa.min()) * h * h <= tau * d):
+        if len(und) and (last or in_kink or 0.5 * float(var.kappa.min()) * h * h <= budget):
             bounds = (Ls, ms, rect, kap)
             split[_settle_undecided(tree, cells, und, H, bounds, h, d, tau, level, last)] = True
         elif len(und):
@@ -735,18 +767,21 @@ def _second_order(
     rect: FloatArray,
     kappa: FloatArray,
     h: float,
-) -> tuple[FloatArray, FloatArray, FloatArray]:
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Pointwise bounds on undecided cells, from their corner values ``H`` (n, 4).
 
     On each triangle ``T`` of a cell: ``LB(x) = alpha + beta . u + kappa |u|^2 - kappa h^2 / 2``
     (``u`` from the cell's centre) and ``UB(x) = |L x + m|^2`` for the configuration of its
     corner of least value (``Ls``, ``ms``: per corner). Returns ``max_T (UB - LB)`` (n,), the
-    lower-bound data (n, 2, 4) and the upper bound's corner values (n, 2, 3).
+    lower-bound data (n, 2, 4), the upper bound's corner values (n, 2, 3), and
+    ``max_T max (UB - ell)`` (n,), ``ell`` the linear interpolant of ``H`` on ``T``: ``UB - ell``
+    is convex, so its maximum is at a corner, and ``ell`` plus it bounds ``G2`` from above.
     """
     n = len(H)
     centre = np.stack([(rect[:, 0] + rect[:, 2]) / 2, (rect[:, 1] + rect[:, 3]) / 2], axis=1)
     local = np.broadcast_to((_CORNERS[None].astype(float) - 0.5) * h, (n, 4, 2))
     err = np.zeros(n)
+    excess = np.zeros(n)
     lower = np.zeros((n, 2, 4))
     upper = np.zeros((n, 2, 3))
     rows = np.arange(n)
@@ -767,7 +802,8 @@ def _second_order(
         f = np.einsum("nij,ncj->nci", L, P) + m[:, None, :]
         upper[:, ti] = np.sum(f * f, axis=-1)
         err = np.maximum(err, np.maximum(gap, 0.0))
-    return err, lower, upper
+        excess = np.maximum(excess, (upper[:, ti] - H[:, list(tri)]).max(axis=1))
+    return err, lower, upper, excess
 
 
 def _final_polygons(b: _Final, d: float, side: str) -> tuple[IntArray, ObjectArray]:
