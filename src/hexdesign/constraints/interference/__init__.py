@@ -113,7 +113,9 @@ triangle, and the boundary is drawn by marching triangles on the shifted values
 ``G2 - kappa h^2 / 2`` (``ell - kappa h^2 / 2 <= LB``: a linear lower bound, for the
 forbidden set from outside) or ``G2 + E`` (a linear upper bound, for the forbidden set
 from inside: ``UB - ell`` is convex, so at most its largest corner value on the
-triangle, and ``E`` is the largest such excess over the band's cells). The gap is
+triangle, or the largest Bernstein coefficient of the blend of the three corners'
+configurations with the barycentric coordinates, whichever is less; ``E`` is the largest
+such excess over the band's cells). The gap is
 ``e = E + kappa h^2 / 2``: ``UB - ell`` is ``0`` at the corner whose configuration
 ``UB`` uses and of second order at the others, so this is about half the cell's
 ``max (UB - LB) + kappa h^2 / 2`` (docs/performance.md, "Thick links"). Edge crossings

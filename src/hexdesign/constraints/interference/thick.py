@@ -802,8 +802,48 @@ def _second_order(
         f = np.einsum("nij,ncj->nci", L, P) + m[:, None, :]
         upper[:, ti] = np.sum(f * f, axis=-1)
         err = np.maximum(err, np.maximum(gap, 0.0))
-        excess = np.maximum(excess, (upper[:, ti] - H[:, list(tri)]).max(axis=1))
+        one = (upper[:, ti] - H[:, list(tri)]).max(axis=1)
+        maps = [(Ls[k], ms[k] + np.einsum("nij,nj->ni", Ls[k], centre)) for k in tri]
+        excess = np.maximum(excess, np.minimum(one, _blended_excess(H[:, list(tri)], P, maps)))
     return err, lower, upper, excess
+
+
+def _blended_excess(
+    Ht: FloatArray, P: FloatArray, maps: list[tuple[FloatArray, FloatArray]]
+) -> FloatArray:
+    """An upper bound of ``G2 - ell`` on triangles ``P`` (n, 3, 2), ``ell`` the linear
+    interpolant of the corner values ``Ht`` (n, 3), from the configurations of all three
+    corners (``maps``: per corner, ``L`` (n, 3, 2) and ``m`` (n, 3) in the coordinates of ``P``).
+
+    Every configuration bounds ``G2`` from above, so does their blend with the barycentric
+    coordinates ``b_k(x)``: ``G2 - ell <= p = sum_k b_k (q_k - ell)``, ``q_k = |L_k x + m_k|^2``.
+    ``p`` is a cubic, at most its largest Bernstein coefficient (they are convex weights of
+    the degree-2 coefficients of each ``q_k - ell``, ``r(v_i)`` and
+    ``2 r(m_ij) - (r(v_i) + r(v_j)) / 2``); it vanishes at the corners.
+    """
+    pairs_ = ((0, 1), (0, 2), (1, 2))
+    mids = np.stack([(P[:, i] + P[:, j]) / 2 for i, j in pairs_], axis=1)  # (n, 3, 2)
+    pts = np.concatenate([P, mids], axis=1)  # (n, 6, 2)
+    ell = np.concatenate(
+        [Ht, np.stack([(Ht[:, i] + Ht[:, j]) / 2 for i, j in pairs_], axis=1)], axis=1
+    )
+    vert, edge = [], []  # per configuration: r at the corners (n, 3), c_ij (n, 3) by pairs_
+    for L, m in maps:
+        f = np.einsum("nij,npj->npi", L, pts) + m[:, None, :]
+        r = np.sum(f * f, axis=-1) - ell  # (n, 6)
+        vert.append(r[:, :3])
+        edge.append(
+            np.stack(
+                [2.0 * r[:, 3 + e] - (r[:, i] + r[:, j]) / 2 for e, (i, j) in enumerate(pairs_)],
+                axis=1,
+            )
+        )
+    coef = [vert[i][:, i] for i in range(3)]  # b_i^3
+    for e, (i, j) in enumerate(pairs_):
+        coef.append((2.0 * edge[i][:, e] + vert[j][:, i]) / 3.0)  # b_i^2 b_j
+        coef.append((2.0 * edge[j][:, e] + vert[i][:, j]) / 3.0)  # b_i b_j^2
+    coef.append((edge[0][:, 2] + edge[1][:, 1] + edge[2][:, 0]) / 3.0)  # b_0 b_1 b_2
+    return np.max(np.stack(coef), axis=0)
 
 
 def _final_polygons(b: _Final, d: float, side: str) -> tuple[IntArray, ObjectArray]:
