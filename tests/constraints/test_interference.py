@@ -500,6 +500,30 @@ def test_thick_error_bound_is_met():
     assert 0.0 < error <= tau
 
 
+@pytest.mark.parametrize("bound", ["plain", "inner", "outer"])
+def test_thick_pieces_form_a_coverage(monkeypatch, bound):
+    # The cells' boxes carry a vertex only where a neighbouring cell or band piece has a
+    # corner: each fast coverage union must equal GEOS's overlay union of the same pieces
+    # (an invalid coverage would not), and the pieces must not overlap.
+    plain = shapely.coverage_union_all
+    calls = []
+
+    def checked(cover):
+        out = plain(cover)
+        ref = shapely.union_all(cover)
+        calls.append(len(cover))
+        assert out.is_valid
+        assert shapely.symmetric_difference(out, ref).area <= 1e-12 * max(ref.area, 1.0)
+        assert abs(float(np.sum(shapely.area(cover))) - ref.area) <= 1e-9 * max(ref.area, 1.0)
+        return out
+
+    monkeypatch.setattr(shapely, "coverage_union_all", checked)
+    problem = dataclasses.replace(_merlet(1.0), window=W40)
+    ctx = _context(problem, bound, eps=1e-5)
+    thick_regions(ctx, pairs(problem), segments_of(ctx), 1.0)
+    assert calls and max(calls) > 100
+
+
 # ---------------------------------------------------------------- properties
 
 _angle = st.floats(0.0, 360.0, allow_nan=False, allow_subnormal=False)

@@ -119,9 +119,17 @@ such excess over the band's cells). The gap is
 ``e = E + kappa h^2 / 2``: ``UB - ell`` is ``0`` at the corner whose configuration
 ``UB`` uses and of second order at the others, so this is about half the cell's
 ``max (UB - LB) + kappa h^2 / 2`` (docs/performance.md, "Thick links"). Edge crossings
-are computed from the edge's ends in a fixed order. Neighbouring pieces and the leaf boxes (given a
-vertex at every band-level grid point of their edges) then share their vertices
-exactly, and the forbidden set of a pair is one fast coverage union.
+are computed from the edge's ends in a fixed order. Neighbouring pieces and the leaf boxes
+(given a vertex wherever a corner of another box or of a band cell lies on one of their
+edges) then share their vertices exactly, and the forbidden set of a pair is one fast
+coverage union. A piece never has a crossing on an edge it shares with a box of the
+union: on a forbidden box ``G2 < d^2``, so the shifted values ``G2 - kappa h^2 / 2 - d^2``
+are negative at its band vertices; on an allowed box (the inner side's union, of allowed
+designs) ``G2 >= d^2`` and ``d^2 - G2 - E <= 0`` there.
+
+Each link pair (each *variant*: pairs sharing a joint have two) has a quadtree of its
+own, with its own band level; the quadtrees of a call are kept for the next call with
+the same inputs (``region --bounds`` computes the plain, inner and outer sets from one).
 
 ``bound="inner"`` and ``bound="plain"`` use the forbidden set from outside: every design
 left allowed has clearance ``>= d`` (conservative; undecided designs count as

@@ -5,8 +5,10 @@ See the section "Links with thickness" of :mod:`hexdesign.constraints.interferen
 
 from __future__ import annotations
 
+import hashlib
 import math
-from dataclasses import dataclass, field
+from collections import OrderedDict
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 import shapely
@@ -262,6 +264,25 @@ class _ThickData:
         col2 = ss * self.pi[v, s] - tt * self.pj[v, s]
         m = (ss - tt) * (self.M1[s] + lam * self.g[s])
         return np.stack([col1, col2], axis=-1), m
+
+    def only(self, v: int) -> _ThickData:
+        """The data of variant ``v`` alone (its index becomes 0)."""
+        k = slice(v, v + 1)
+        var = self.var
+        return _ThickData(
+            self.ai[k], self.aj[k], self.pi[k], self.pj[k], self.M1, self.g,
+            _Variants(*(getattr(var, f.name)[k] for f in fields(var))),
+        )  # fmt: skip
+
+    def digest(self, *extra: object) -> str:
+        """A key of the data and ``extra`` (for :func:`_variant_leaves`' cache)."""
+        h = hashlib.blake2b(digest_size=20)
+        for arr in (self.ai, self.aj, self.pi, self.pj, self.M1, self.g):
+            h.update(np.ascontiguousarray(arr).tobytes())
+        for f in fields(self.var):
+            h.update(np.ascontiguousarray(getattr(self.var, f.name)).tobytes())
+        h.update(repr(extra).encode())
+        return h.hexdigest()
 
 
 def clearance_tolerance(eps: float, window: tuple[float, float, float, float]) -> float:
@@ -589,13 +610,18 @@ def _settle_undecided(
     cells that pass, or reach the last level, are kept with their bounds (:class:`_Final`).
     """
     Ls, ms, rect, kap = bounds
-    err, lower, upper, excess = _second_order(
-        H[und], [L[und] for L in Ls], [m[und] for m in ms], rect[und], kap[und], h
-    )
     budget = gap_budget(d, tau)
-    total = err + 0.5 * kap[und] * h * h
-    passes = total <= budget
+
+    def own_bounds(sub: IntArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """The cells' own bounds (:func:`_second_order`) and gap ``e``."""
+        err, lower, upper = _second_order(
+            H[sub], [L[sub] for L in Ls], [m[sub] for m in ms], rect[sub], kap[sub], h
+        )
+        return err + 0.5 * kap[sub] * h * h, lower, upper
+
     if tree.band_level >= 0:  # in the kinks
+        total, lower, upper = own_bounds(und)
+        passes = total <= budget
         final = passes | last
         if final.any():
             f_idx = und[final]
@@ -609,7 +635,8 @@ def _settle_undecided(
     # On the band the polygons follow the linear interpolant ell of H: from outside
     # ell - kappa h^2 / 2 <= LB, from inside ell + E >= UB (E the band's largest excess),
     # a gap of E + kappa h^2 / 2 (module docstring).
-    band_gap = np.maximum(excess, 0.0) + 0.5 * kap[und] * h * h
+    excess = _band_excess(H[und], [L[und] for L in Ls], [m[und] for m in ms], rect[und], h)
+    band_gap = excess + 0.5 * kap[und] * h * h
     passes = band_gap <= budget
     if not (passes.mean() >= PASS_FRACTION or last):
         return und
@@ -617,16 +644,14 @@ def _settle_undecided(
     good, bad = und[passes], und[~passes]
     tree.band = np.stack([cells.v[good], cells.x[good], cells.y[good]], axis=1)
     tree.band_values = H[good]
-    np.maximum.at(tree.band_error, cells.v[good], np.maximum(excess[passes], 0.0))
+    np.maximum.at(tree.band_error, cells.v[good], excess[passes])
     if len(good):
         tree.worst = max(tree.worst, clearance_error(float(band_gap[passes].max()), d))
     tree.kink = np.stack([cells.v[bad], cells.x[bad], cells.y[bad]], axis=1)
     if last and len(bad):
-        sel = ~passes
-        tree.finals.append(
-            _Final(cells.v[bad], rect[bad], lower[sel], upper[sel], np.full(len(bad), h))
-        )
-        tree.worst = max(tree.worst, clearance_error(float(total[sel].max()), d))
+        total, lower, upper = own_bounds(bad)
+        tree.finals.append(_Final(cells.v[bad], rect[bad], lower, upper, np.full(len(bad), h)))
+        tree.worst = max(tree.worst, clearance_error(float(total.max()), d))
         return np.zeros(0, np.intp)
     return bad
 
@@ -767,21 +792,18 @@ def _second_order(
     rect: FloatArray,
     kappa: FloatArray,
     h: float,
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Pointwise bounds on undecided cells, from their corner values ``H`` (n, 4).
 
     On each triangle ``T`` of a cell: ``LB(x) = alpha + beta . u + kappa |u|^2 - kappa h^2 / 2``
     (``u`` from the cell's centre) and ``UB(x) = |L x + m|^2`` for the configuration of its
     corner of least value (``Ls``, ``ms``: per corner). Returns ``max_T (UB - LB)`` (n,), the
-    lower-bound data (n, 2, 4), the upper bound's corner values (n, 2, 3), and
-    ``max_T max (UB - ell)`` (n,), ``ell`` the linear interpolant of ``H`` on ``T``: ``UB - ell``
-    is convex, so its maximum is at a corner, and ``ell`` plus it bounds ``G2`` from above.
+    lower-bound data (n, 2, 4) and the upper bound's corner values (n, 2, 3).
     """
     n = len(H)
     centre = np.stack([(rect[:, 0] + rect[:, 2]) / 2, (rect[:, 1] + rect[:, 3]) / 2], axis=1)
     local = np.broadcast_to((_CORNERS[None].astype(float) - 0.5) * h, (n, 4, 2))
     err = np.zeros(n)
-    excess = np.zeros(n)
     lower = np.zeros((n, 2, 4))
     upper = np.zeros((n, 2, 3))
     rows = np.arange(n)
@@ -802,10 +824,35 @@ def _second_order(
         f = np.einsum("nij,ncj->nci", L, P) + m[:, None, :]
         upper[:, ti] = np.sum(f * f, axis=-1)
         err = np.maximum(err, np.maximum(gap, 0.0))
-        one = (upper[:, ti] - H[:, list(tri)]).max(axis=1)
-        maps = [(Ls[k], ms[k] + np.einsum("nij,nj->ni", Ls[k], centre)) for k in tri]
-        excess = np.maximum(excess, np.minimum(one, _blended_excess(H[:, list(tri)], P, maps)))
-    return err, lower, upper, excess
+    return err, lower, upper
+
+
+def _band_excess(
+    H: FloatArray, Ls: list[FloatArray], ms: list[FloatArray], rect: FloatArray, h: float
+) -> FloatArray:
+    """``E`` of each cell (n,): an upper bound of ``G2 - ell`` over it, ``ell`` the linear
+    interpolant of its corner values ``H`` (n, 4) on each triangle.
+
+    Per triangle, the less of two bounds: ``UB - ell`` for the configuration of the corner of
+    least value (convex, so its largest corner value) and :func:`_blended_excess`.
+    """
+    n = len(H)
+    centre = np.stack([(rect[:, 0] + rect[:, 2]) / 2, (rect[:, 1] + rect[:, 3]) / 2], axis=1)
+    local = np.broadcast_to((_CORNERS[None].astype(float) - 0.5) * h, (n, 4, 2))
+    maps = [(L, m + np.einsum("nij,nj->ni", L, centre)) for L, m in zip(Ls, ms, strict=True)]
+    rows = np.arange(n)
+    excess = np.zeros(n)
+    for tri in _TRIANGLES:
+        P = local[:, list(tri)]
+        Ht = H[:, list(tri)]
+        pick = np.argmin(Ht, axis=1)
+        L = np.stack([maps[k][0] for k in tri], axis=1)[rows, pick]
+        m = np.stack([maps[k][1] for k in tri], axis=1)[rows, pick]
+        f = np.einsum("nij,ncj->nci", L, P) + m[:, None, :]
+        one = (np.sum(f * f, axis=-1) - Ht).max(axis=1)
+        blend = _blended_excess(Ht, P, [maps[k] for k in tri])
+        excess = np.maximum(excess, np.minimum(one, blend))
+    return excess
 
 
 def _blended_excess(
@@ -884,26 +931,62 @@ def _final_polygons(b: _Final, d: float, side: str) -> tuple[IntArray, ObjectArr
 
 
 def _grid_boxes(
-    cells: IntArray, band_level: int, origin: tuple[float, float], hb: float
+    cells: IntArray, band: IntArray, band_level: int, origin: tuple[float, float], hb: float
 ) -> ObjectArray:
-    """Cells ``(variant, level, ix, iy)`` as polygons with a vertex at every band-level grid
-    point of their edges, so that they match the band's pieces exactly."""
+    """Cells ``(variant, level, ix, iy)`` as polygons that match each other and the band's
+    pieces exactly (a coverage): each edge has a vertex at every corner of these cells and
+    of the band cells ``(variant, ix, iy)`` (level ``band_level``) that lies on it.
+
+    The band's pieces have no other vertex on a cell's edge: their edge crossings are
+    never on an edge shared with one of these cells (:mod:`hexdesign.constraints.interference`).
+    """
     if len(cells) == 0:
         return np.zeros(0, dtype=object)
+    n = len(cells)
     m = (2 ** (band_level - cells[:, 1])).astype(np.int64)
-    i0 = cells[:, 2].astype(np.int64) * m
-    j0 = cells[:, 3].astype(np.int64) * m
-    counts = 4 * m
-    idx = np.repeat(np.arange(len(cells)), counts)
-    start = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    k = np.arange(int(counts.sum())) - np.repeat(start, counts)
-    mm = m[idx]
-    side = k // mm
-    t = k % mm
-    ix = i0[idx] + np.select([side == 0, side == 1, side == 2], [t, mm, mm - t], 0)
-    iy = j0[idx] + np.select([side == 0, side == 1, side == 2], [0, t, mm], mm - t)
-    xy = np.stack([origin[0] + ix * hb, origin[1] + iy * hb], axis=1)
-    return np.asarray(shapely.polygons(shapely.linearrings(xy, indices=idx)), dtype=object)
+    x0 = cells[:, 2].astype(np.int64) * m
+    y0 = cells[:, 3].astype(np.int64) * m
+    bx, by = band[:, 1].astype(np.int64), band[:, 2].astype(np.int64)
+    # Every corner, in band-level grid units, keyed row-wise and column-wise.
+    px = np.concatenate([x0, x0 + m, x0 + m, x0, bx, bx + 1, bx + 1, bx])
+    py = np.concatenate([y0, y0, y0 + m, y0 + m, by, by, by + 1, by + 1])
+    big = int(max(px.max(), py.max())) + 2
+    rows = np.unique(py * big + px)  # sorted by (y, x)
+    cols = np.unique(px * big + py)  # sorted by (x, y)
+    # Per side (counter-clockwise from the lower left corner): the fixed coordinate, the
+    # run's ends, the key array searched and whether the ring runs backwards along it.
+    sides = (
+        (rows, y0, x0, x0 + m, False),  # bottom, x ascending
+        (cols, x0 + m, y0, y0 + m, False),  # right, y ascending
+        (rows, y0 + m, x0, x0 + m, True),  # top, x descending
+        (cols, x0, y0, y0 + m, True),  # left, y descending
+    )
+    box, side_of, pos, keys = [], [], [], []
+    for s_idx, (arr, fixed, lo, hi, backwards) in enumerate(sides):
+        first = np.searchsorted(arr, fixed * big + lo, side="right")
+        stop = np.searchsorted(arr, fixed * big + hi, side="left")
+        count = stop - first
+        b = np.repeat(np.arange(n), count)
+        k = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
+        at = np.where(backwards, stop[b] - 1 - k, first[b] + k) if len(b) else k
+        box += [np.arange(n), b]
+        side_of += [np.full(n + len(b), s_idx)]
+        pos += [np.full(n, -1), k]
+        corner = (
+            [x0, y0] if s_idx == 0 else [x0 + m, y0] if s_idx == 1 else
+            [x0 + m, y0 + m] if s_idx == 2 else [x0, y0 + m]
+        )  # fmt: skip
+        run = arr[at]
+        along = run % big
+        keys += [
+            np.stack(corner, axis=1),
+            np.stack([along, fixed[b]] if arr is rows else [fixed[b], along], axis=1),
+        ]
+    B, S, K = np.concatenate(box), np.concatenate(side_of), np.concatenate(pos)
+    order = np.lexsort((K, S, B))
+    ij = np.concatenate(keys)[order]
+    xy = np.stack([origin[0] + ij[:, 0] * hb, origin[1] + ij[:, 1] * hb], axis=1)
+    return np.asarray(shapely.polygons(shapely.linearrings(xy, indices=B[order])), dtype=object)
 
 
 def _band_pieces(
@@ -1023,59 +1106,94 @@ def thick_regions(
     )  # fmt: skip
     segs = np.arange(len(seg.start)) if segs is None else segs
     tau = clearance_tolerance(ctx.eps, ctx.window)
-    leaves = _quadtree(data, d, ctx.window, tau, segs)
+    leaves = _variant_leaves(data, d, ctx.window, tau, segs)
+    # "plain" is the conservative side: undecided designs count as interfering.
+    conservative = ctx.forbidden_bound != "inner"
+    scale = overlay.scale_of(ctx.window)
+    for v, lv in enumerate(leaves):
+        geom = _variant_forbidden(lv, float(var.kappa[v]), d, ctx, conservative)
+        k = int(var.pair[v])
+        out[k] = overlay.union_all([out[k], geom], scale=scale) if not out[k].is_empty else geom
+    return out, max(lv.error for lv in leaves)
+
+
+#: The quadtrees of the last few calls of :func:`_variant_leaves`, by the digest of their
+#: inputs: ``region --bounds`` asks for the same ones three times (plain, inner, outer),
+#: which differ only in the polygons drawn from them.
+_LEAVES_CACHE: OrderedDict[str, list[_Leaves]] = OrderedDict()
+_LEAVES_CACHE_SIZE = 2
+
+
+def _variant_leaves(
+    data: _ThickData,
+    d: float,
+    window: tuple[float, float, float, float],
+    tau: float,
+    segs: IntArray,
+) -> list[_Leaves]:
+    """:func:`_quadtree` of each variant on its own (its own band level; the working
+    memory of one variant at a time), remembered for the next calls with the same inputs."""
+    key = data.digest(d, tuple(window), tau, segs.tolist())
+    if key in _LEAVES_CACHE:
+        _LEAVES_CACHE.move_to_end(key)
+        return _LEAVES_CACHE[key]
+    leaves = [_quadtree(data.only(v), d, window, tau, segs) for v in range(len(data.var.pair))]
+    _LEAVES_CACHE[key] = leaves
+    while len(_LEAVES_CACHE) > _LEAVES_CACHE_SIZE:
+        _LEAVES_CACHE.popitem(last=False)
+    return leaves
+
+
+def _variant_forbidden(
+    leaves: _Leaves, kappa: float, d: float, ctx: Context, conservative: bool
+) -> shapely.Geometry:
+    """The forbidden set of one variant from its quadtree (variant index 0 in ``leaves``):
+    from outside when ``conservative``, else from inside; clipped to the window."""
     xmin, ymin, xmax, ymax = ctx.window
     h0 = max(xmax - xmin, ymax - ymin) / FIRST_CELLS
     hb = h0 / 2**leaves.band_level
     origin = (xmin, ymin)
     d2 = d * d
-    # "plain" is the conservative side: undecided designs count as interfering.
-    conservative = ctx.forbidden_bound != "inner"
-    bv = leaves.band[:, 0]
     if conservative:
         boxes = leaves.forbidden
-        values = leaves.band_values - 0.5 * var.kappa[bv, None] * hb * hb - d2
-        pv, pieces = _band_pieces(leaves.band, values, False, origin, hb)
-        fv, fpolys = _final_polygons(leaves.kink_final, d, "outer")
+        values = leaves.band_values - 0.5 * kappa * hb * hb - d2
+        _, pieces = _band_pieces(leaves.band, values, False, origin, hb)
+        _, fpolys = _final_polygons(leaves.kink_final, d, "outer")
     else:
         boxes = leaves.allowed
-        values = d2 - (leaves.band_values + leaves.band_error[bv, None])
-        pv, pieces = _band_pieces(leaves.band, values, True, origin, hb)
-        fv, fpolys = _final_polygons(leaves.kink_final, d, "inner")
-    box_polys = _grid_boxes(boxes, leaves.band_level, origin, hb)
-    kfv, kfr = leaves.kink_forbidden
+        values = d2 - (leaves.band_values + leaves.band_error[0])
+        _, pieces = _band_pieces(leaves.band, values, True, origin, hb)
+        _, fpolys = _final_polygons(leaves.kink_final, d, "inner")
+    box_polys = _grid_boxes(boxes, leaves.band, leaves.band_level, origin, hb)
+    _, kfr = leaves.kink_forbidden
     kink_boxes = np.asarray(shapely.box(*kfr.T), dtype=object).reshape(-1)
     win = ctx.window_polygon
     # The unions are hexdesign.overlay's: floating, checked, snap-rounded on a failure.
     scale = overlay.scale_of(ctx.window)
-    for v in range(len(var.pair)):
-        cover = np.concatenate([box_polys[boxes[:, 0] == v], pieces[pv == v]])
-        cover = cover[~shapely.is_empty(cover)]
-        main = shapely.coverage_union_all(cover) if len(cover) else EMPTY
-        extra = np.concatenate([kink_boxes[kfv == v], fpolys[fv == v]])
-        extra = extra[~shapely.is_empty(extra)]
-        if conservative:
-            geom = overlay.union_all([main, *extra], scale=scale) if len(extra) else main
-        else:
-            kinks = leaves.kink[leaves.kink[:, 0] == v]
-            rects = np.stack(
-                [
-                    xmin + kinks[:, 1] * hb,
-                    ymin + kinks[:, 2] * hb,
-                    xmin + (kinks[:, 1] + 1) * hb,
-                    ymin + (kinks[:, 2] + 1) * hb,
-                ],
-                axis=1,
-            )
-            kink_area = (
-                overlay.union_all(np.atleast_1d(shapely.box(*rects.T)), scale=scale)
-                if len(rects)
-                else EMPTY
-            )
-            geom = shapely.difference(shapely.difference(win, main), kink_area)
-            if len(extra):
-                geom = overlay.union_all([geom, *extra], scale=scale)
-        geom = polygonal(shapely.intersection(geom, win))
-        k = int(var.pair[v])
-        out[k] = overlay.union_all([out[k], geom], scale=scale) if not out[k].is_empty else geom
-    return out, leaves.error
+    cover = np.concatenate([box_polys, pieces])
+    cover = cover[~shapely.is_empty(cover)]
+    main = shapely.coverage_union_all(cover) if len(cover) else EMPTY
+    extra = np.concatenate([kink_boxes, fpolys])
+    extra = extra[~shapely.is_empty(extra)]
+    if conservative:
+        geom = overlay.union_all([main, *extra], scale=scale) if len(extra) else main
+    else:
+        kinks = leaves.kink
+        rects = np.stack(
+            [
+                xmin + kinks[:, 1] * hb,
+                ymin + kinks[:, 2] * hb,
+                xmin + (kinks[:, 1] + 1) * hb,
+                ymin + (kinks[:, 2] + 1) * hb,
+            ],
+            axis=1,
+        )
+        kink_area = (
+            overlay.union_all(np.atleast_1d(shapely.box(*rects.T)), scale=scale)
+            if len(rects)
+            else EMPTY
+        )
+        geom = shapely.difference(shapely.difference(win, main), kink_area)
+        if len(extra):
+            geom = overlay.union_all([geom, *extra], scale=scale)
+    return polygonal(shapely.intersection(geom, win))
