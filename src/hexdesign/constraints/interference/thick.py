@@ -130,7 +130,6 @@ def _min_over_lambda(
     bs, bt, bl = np.zeros(len(f0)), np.zeros(len(f0)), np.zeros(len(f0))
 
     def candidate(s: FloatArray, t: FloatArray, lam: FloatArray) -> None:
-        nonlocal best, bs, bt, bl
         s = np.clip(s, s0, s1)
         t = np.clip(t, t0, t1)
         lam = np.clip(lam, 0.0, 1.0)
@@ -140,10 +139,10 @@ def _min_over_lambda(
             + 2.0 * (s * fu - t * fv + w * fg - s * t * uv + s * w * ug - t * w * vg)
         )  # fmt: skip
         better = val < best
-        best = np.where(better, val, best)
-        bs = np.where(better, s, bs)
-        bt = np.where(better, t, bt)
-        bl = np.where(better, lam, bl)
+        np.copyto(best, val, where=better)
+        np.copyto(bs, s, where=better)
+        np.copyto(bt, t, where=better)
+        np.copyto(bl, lam, where=better)
 
     def safe(
         num: FloatArray, den: FloatArray, ok: BoolArray, fallback: FloatArray | float
@@ -407,9 +406,16 @@ def _cell_lower_bound(D2: FloatArray, kappa: FloatArray, h: FloatArray) -> Float
     """A lower bound of ``G2`` over each cell from its corner values (n, 4): concavity and Lipschitz."""
     local = (_CORNERS[None].astype(float) - 0.5) * h[:, None, None]  # (n, 4, 2)
     out = np.full(len(D2), np.inf)
-    for tri in _TRIANGLES:
+    v0, v1, v2, v3 = D2[:, 0], D2[:, 1], D2[:, 2], D2[:, 3]
+    # The planes through the corners of each triangle, in closed form (corners at
+    # (+-h/2, +-h/2) from the centre): both take (v0 + v2) / 2 at the centre.
+    alpha = 0.5 * (v0 + v2)
+    slopes = (
+        np.stack([v1 - v0, v2 - v1], axis=1) / h[:, None],
+        np.stack([v2 - v3, v3 - v0], axis=1) / h[:, None],
+    )
+    for tri, beta in zip(_TRIANGLES, slopes, strict=True):
         P = local[:, list(tri)]
-        alpha, beta = _planes_through(P, D2[:, list(tri)])
         star = -beta / (2.0 * kappa[:, None])
         u = _project_to_triangle(star, P[:, 0], P[:, 1], P[:, 2])
         val = alpha + np.sum(beta * u, axis=1) + kappa * np.sum(u * u, axis=1) - 0.5 * kappa * h**2
@@ -566,28 +572,35 @@ def _corner_values(
 
 
 def _cell_upper_bounds(
-    data: _ThickData, cells: _Cells, corners: _Corners, h: float, origin: tuple[float, float]
+    data: _ThickData,
+    cells: _Cells,
+    corners: _Corners,
+    h: float,
+    origin: tuple[float, float],
+    which: IntArray,
 ) -> tuple[FloatArray, list[FloatArray], list[FloatArray]]:
-    """The upper bound of ``G2`` over each cell (the least over its corners' configurations
-    of the largest ``|L x + m|^2`` at its corners, a convex function), and those maps."""
+    """The upper bound of ``G2`` over the cells ``which`` (the least over its corners'
+    configurations of the largest ``|L x + m|^2`` at its corners, a convex function;
+    ``inf`` for the other cells), and those maps for every cell."""
     xmin, ymin = origin
-    corner_xy = np.stack(
-        [
-            xmin + (cells.x[:, None] + _CORNERS[None, :, 0]) * h,
-            ymin + (cells.y[:, None] + _CORNERS[None, :, 1]) * h,
-        ],
-        axis=-1,
-    )  # (n_cells, 4, 2)
+    X = xmin + (cells.x[which, None] + _CORNERS[None, :, 0]) * h  # (n_which, 4)
+    Y = ymin + (cells.y[which, None] + _CORNERS[None, :, 1]) * h
     cell_ub = np.full(len(cells.v), np.inf)
+    best = np.full(len(which), np.inf)
     Ls, ms = [], []
     uniq = corners.uniq
     for k in range(4):
         e = corners.corner_eval[:, k]
         L, m = data.configuration_map(uniq[e, 0], uniq[e, 1], corners.cfg[e])
-        f = np.einsum("nij,ncj->nci", L, corner_xy) + m[:, None, :]
-        cell_ub = np.minimum(cell_ub, np.sum(f * f, axis=-1).max(axis=1))
+        Lw, mw = L[which], m[which]
+        q = np.zeros_like(X)
+        for i in range(3):
+            f = Lw[:, i, 0, None] * X + Lw[:, i, 1, None] * Y + mw[:, i, None]
+            q += f * f
+        best = np.minimum(best, q.max(axis=1))
         Ls.append(L)
         ms.append(m)
+    cell_ub[which] = best
     return cell_ub, Ls, ms
 
 
@@ -672,10 +685,15 @@ def _children(
     left without a segment are allowed (recorded when ``record_allowed``) and dropped."""
     cs_cell = cells.cs_cell
     sp_cs = np.flatnonzero(split[cs_cell])
-    lb_cs = _cell_lower_bound(
-        D2.reshape(-1, 4)[sp_cs], kappa[cells.v[cs_cell[sp_cs]]], np.full(len(sp_cs), h)
+    rows = D2.reshape(-1, 4)[sp_cs]
+    # A segment below d2 at a corner stays; the others, if their lower bound says so.
+    keep = rows.min(axis=1) < d2
+    test = np.flatnonzero(~keep)
+    keep[test] = (
+        _cell_lower_bound(rows[test], kappa[cells.v[cs_cell[sp_cs[test]]]], np.full(len(test), h))
+        < d2
     )
-    par_cs = sp_cs[lb_cs < d2]
+    par_cs = sp_cs[keep]
     new_id = np.full(len(cells.v), -1, np.intp)
     parents = np.flatnonzero(split)
     new_id[parents] = np.arange(len(parents))
@@ -748,8 +766,11 @@ def _quadtree(
         corners = _corner_values(data, cells, h, origin)
         H = corners.H
         kap = var.kappa[cells.v]
-        cell_lb = _cell_lower_bound(H, kap, np.full(n_cells, h))
-        cell_ub, Ls, ms = _cell_upper_bounds(data, cells, corners, h, origin)
+        # A cell with corners on both sides of d^2 is undecided: UB >= max H, LB <= min H.
+        above, below = H.min(axis=1) >= d2, H.max(axis=1) < d2
+        cell_lb = np.full(n_cells, -np.inf)
+        cell_lb[above] = _cell_lower_bound(H[above], kap[above], np.full(int(above.sum()), h))
+        cell_ub, Ls, ms = _cell_upper_bounds(data, cells, corners, h, origin, np.flatnonzero(below))
         forbidden = cell_ub < d2
         allowed = cell_lb >= d2
         rect = np.stack(
