@@ -1014,17 +1014,29 @@ def _band_pieces(
     band: IntArray, values: FloatArray, inclusive: bool, origin: tuple[float, float], hb: float
 ) -> tuple[IntArray, ObjectArray]:
     """Marching triangles: where the linear interpolant of ``values`` (n, 4) at the band
-    cells' corners is negative (``<= 0`` if ``inclusive``), two triangles a cell.
+    cells' corners is negative (``<= 0`` if ``inclusive``), two triangles a cell (one
+    square where all four corners are inside, nothing where none is).
 
     Edge crossings are computed from the edge's ends in a fixed order, so neighbouring
     pieces share their vertices exactly.
     """
+    inside4 = values <= 0.0 if inclusive else values < 0.0
+    full = inside4.all(axis=1)
+    fx, fy = origin[0] + band[full, 1] * hb, origin[1] + band[full, 2] * hb
+    squares = np.asarray(
+        shapely.box(
+            fx, fy, origin[0] + (band[full, 1] + 1) * hb, origin[1] + (band[full, 2] + 1) * hb
+        ),
+        dtype=object,
+    ).reshape(-1)
+    polys, owners = [squares], [band[full, 0]]
+    part = ~full & inside4.any(axis=1)
+    band, values = band[part], values[part]
     n = len(band)
     if n == 0:
-        return np.zeros(0, np.intp), np.zeros(0, dtype=object)
+        return np.concatenate(owners), np.concatenate(polys)
     ci = band[:, 1, None] + _CORNERS[None, :, 0]
     cj = band[:, 2, None] + _CORNERS[None, :, 1]
-    polys, owners = [], []
     for tri in _TRIANGLES:
         Ii = ci[:, list(tri)]
         Jj = cj[:, list(tri)]
@@ -1127,21 +1139,34 @@ def thick_regions(
     )  # fmt: skip
     segs = np.arange(len(seg.start)) if segs is None else segs
     tau = clearance_tolerance(ctx.eps, ctx.window)
-    leaves = _variant_leaves(data, d, ctx.window, tau, segs)
+    done = _variant_leaves(data, d, ctx.window, tau, segs)
     # "plain" is the conservative side: undecided designs count as interfering.
     conservative = ctx.forbidden_bound != "inner"
+    if conservative not in done.forbidden:
+        done.forbidden[conservative] = [
+            _variant_forbidden(lv, float(var.kappa[v]), d, ctx, conservative)
+            for v, lv in enumerate(done.leaves)
+        ]
     scale = overlay.scale_of(ctx.window)
-    for v, lv in enumerate(leaves):
-        geom = _variant_forbidden(lv, float(var.kappa[v]), d, ctx, conservative)
+    for v, geom in enumerate(done.forbidden[conservative]):
         k = int(var.pair[v])
         out[k] = overlay.union_all([out[k], geom], scale=scale) if not out[k].is_empty else geom
-    return out, max(lv.error for lv in leaves)
+    return out, max(lv.error for lv in done.leaves)
+
+
+@dataclass
+class _Computed:
+    """The quadtree of each variant, and the forbidden sets drawn from them so far (by
+    side: ``True`` from outside, ``False`` from inside)."""
+
+    leaves: list[_Leaves]
+    forbidden: dict[bool, list[shapely.Geometry]] = field(default_factory=dict)
 
 
 #: The quadtrees of the last few calls of :func:`_variant_leaves`, by the digest of their
 #: inputs: ``region --bounds`` asks for the same ones three times (plain, inner, outer),
 #: which differ only in the polygons drawn from them.
-_LEAVES_CACHE: OrderedDict[str, list[_Leaves]] = OrderedDict()
+_LEAVES_CACHE: OrderedDict[str, _Computed] = OrderedDict()
 _LEAVES_CACHE_SIZE = 2
 
 
@@ -1151,18 +1176,20 @@ def _variant_leaves(
     window: tuple[float, float, float, float],
     tau: float,
     segs: IntArray,
-) -> list[_Leaves]:
+) -> _Computed:
     """:func:`_quadtree` of each variant on its own (its own band level; the working
-    memory of one variant at a time), remembered for the next calls with the same inputs."""
+    memory of one variant at a time), remembered with the forbidden sets drawn from them
+    for the next calls with the same inputs."""
     key = data.digest(d, tuple(window), tau, segs.tolist())
     if key in _LEAVES_CACHE:
         _LEAVES_CACHE.move_to_end(key)
         return _LEAVES_CACHE[key]
     leaves = [_quadtree(data.only(v), d, window, tau, segs) for v in range(len(data.var.pair))]
-    _LEAVES_CACHE[key] = leaves
+    done = _Computed(leaves)
+    _LEAVES_CACHE[key] = done
     while len(_LEAVES_CACHE) > _LEAVES_CACHE_SIZE:
         _LEAVES_CACHE.popitem(last=False)
-    return leaves
+    return done
 
 
 def _variant_forbidden(
