@@ -159,8 +159,15 @@ class Case:
         )
 
     def compute(self, problem: Problem) -> Regions:
-        """The regions of one timed call: every bound of :attr:`bounds`; the first is returned."""
+        """The regions of one timed call: every bound of :attr:`bounds`; the first is returned.
+
+        Each call starts from scratch: the thick-link quadtrees kept by an earlier call are
+        forgotten (within the call, the bounds share them, as ``region --bounds`` does).
+        """
+        from hexdesign.constraints.interference.thick import clear_cache
         from hexdesign.regions import allowable_region
+
+        clear_cache()
 
         first = allowable_region(problem, bound=self.bounds[0])  # type: ignore[arg-type]
         for bound in self.bounds[1:]:

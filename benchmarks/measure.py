@@ -153,6 +153,9 @@ def _memory_main(case_id: str, limit_mb: float) -> int:
         peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     traced = None
     if first < 20.0:  # tracemalloc slows allocation-heavy code several times
+        from hexdesign.constraints.interference.thick import clear_cache
+
+        clear_cache()  # the call from scratch, not from the quadtrees kept by the first
         gc.collect()
         tracemalloc.start()
         allowable_region(problem)

@@ -28,6 +28,7 @@ from hexdesign.constraints.interference import (
     pair_regions,
     pairs,
     snap_displacement,
+    thick,
 )
 from hexdesign.constraints.interference import common as interference_common
 from hexdesign.constraints.interference.common import make_snap, segments_of
@@ -517,11 +518,25 @@ def test_thick_pieces_form_a_coverage(monkeypatch, bound):
         assert abs(float(np.sum(shapely.area(cover))) - ref.area) <= 1e-9 * max(ref.area, 1.0)
         return out
 
+    thick.clear_cache()  # draw the sets, not take them from an earlier test's call
     monkeypatch.setattr(shapely, "coverage_union_all", checked)
     problem = dataclasses.replace(_merlet(1.0), window=W40)
     ctx = _context(problem, bound, eps=1e-5)
     thick_regions(ctx, pairs(problem), segments_of(ctx), 1.0)
     assert calls and max(calls) > 100
+
+
+def test_thick_quadtrees_kept_between_calls_give_the_fresh_sets():
+    # region --bounds: plain, inner, outer in a row share the quadtrees; each set must be
+    # the one a call from scratch draws.
+    problem = dataclasses.replace(_merlet(1.0), window=W40)
+    kept = {b: pair_regions(_context(problem, b, eps=1e-5)) for b in ("plain", "inner", "outer")}
+    for b in ("outer", "inner", "plain"):
+        thick.clear_cache()
+        fresh = pair_regions(_context(problem, b, eps=1e-5))
+        for g, f in zip(kept[b], fresh, strict=True):
+            assert g.equals(f)
+    assert any(not a.equals(b) for a, b in zip(kept["inner"], kept["outer"], strict=True))
 
 
 # ---------------------------------------------------------------- properties

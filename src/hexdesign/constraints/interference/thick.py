@@ -1170,6 +1170,12 @@ _LEAVES_CACHE: OrderedDict[str, _Computed] = OrderedDict()
 _LEAVES_CACHE_SIZE = 2
 
 
+def clear_cache() -> None:
+    """Forget the quadtrees and forbidden sets kept from earlier calls (a benchmark times
+    each call from scratch)."""
+    _LEAVES_CACHE.clear()
+
+
 def _variant_leaves(
     data: _ThickData,
     d: float,
