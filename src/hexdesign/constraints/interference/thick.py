@@ -376,18 +376,6 @@ def _max_concave_on_triangle(
     return best
 
 
-def _unique_rows(keys: IntArray) -> tuple[IntArray, IntArray]:
-    """``np.unique(keys, axis=0, return_inverse=True)`` for non-negative integer rows, faster."""
-    span = keys.max(axis=0).astype(float) + 1.0
-    if float(np.prod(span)) < 2.0**62:
-        mult = np.cumprod(np.concatenate([[1], span[:0:-1].astype(np.int64)]))[::-1]
-        code = keys.astype(np.int64) @ mult
-        _, first, inverse = np.unique(code, return_index=True, return_inverse=True)
-        return keys[first], inverse.reshape(-1)
-    uniq, inverse = np.unique(keys, axis=0, return_inverse=True)
-    return uniq, inverse.reshape(-1)
-
-
 # Corners of a unit cell, counter-clockwise from (0, 0); its two triangles.
 _CORNERS = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], np.intp)
 _TRIANGLES = ((0, 1, 2), (0, 2, 3))
@@ -551,23 +539,34 @@ def _corner_values(
     """
     xmin, ymin = origin
     cs_cell = cells.cs_cell
-    vx = (cells.x[cs_cell, None] + _CORNERS[None, :, 0]).ravel()
-    vy = (cells.y[cs_cell, None] + _CORNERS[None, :, 1]).ravel()
-    cv = np.repeat(cells.v[cs_cell], 4)
-    uniq, inverse = _unique_rows(np.stack([cv, np.repeat(cells.cs_seg, 4), vx, vy], axis=1))
-    D2u, cfgu = data.squared_clearance(
-        uniq[:, 0], uniq[:, 1], xmin + uniq[:, 2] * h, ymin + uniq[:, 3] * h
-    )
+    vx = (cells.x[cs_cell, None] + _CORNERS[None, :, 0]).ravel().astype(np.int64)
+    vy = (cells.y[cs_cell, None] + _CORNERS[None, :, 1]).ravel().astype(np.int64)
+    cv = np.repeat(cells.v[cs_cell], 4).astype(np.int64)
+    seg = np.repeat(cells.cs_seg, 4).astype(np.int64)
+    # Integer keys (vertex major, segment minor): one sort gives the evaluations and,
+    # from their sorted keys, the vertices.
+    nx, ny, ns = int(vx.max()) + 1, int(vy.max()) + 1, int(seg.max()) + 1
+    vertex_code = (cv * nx + vx) * ny + vy
+    code, inverse = np.unique(vertex_code * ns + seg, return_inverse=True)
+    inverse = inverse.reshape(-1)
+    u_vertex = code // ns
+    u_seg = code - u_vertex * ns
+    u_y = u_vertex % ny
+    u_x = (u_vertex // ny) % nx
+    u_v = u_vertex // (nx * ny)
+    uniq = np.stack([u_v, u_seg, u_x, u_y], axis=1).astype(np.intp)
+    D2u, cfgu = data.squared_clearance(uniq[:, 0], uniq[:, 1], xmin + u_x * h, ymin + u_y * h)
     D2 = D2u[inverse]  # (n_cs * 4,)
-    vuniq, vinv = _unique_rows(np.stack([cv, vx, vy], axis=1))
-    vmin = np.full(len(vuniq), np.inf)
-    np.minimum.at(vmin, vinv, D2)
-    varg = np.zeros(len(vuniq), np.intp)
-    at_min = np.flatnonzero(D2 <= vmin[vinv])
-    varg[vinv[at_min]] = inverse[at_min]
+    change = np.concatenate([[True], u_vertex[1:] != u_vertex[:-1]])
+    starts = np.flatnonzero(change)
+    vertex_of = np.cumsum(change) - 1  # per evaluation
+    vmin = np.minimum.reduceat(D2u, starts)
+    varg = np.zeros(len(starts), np.intp)
+    at_min = np.flatnonzero(D2u <= vmin[vertex_of])
+    varg[vertex_of[at_min]] = at_min
     first = np.zeros(len(cells.v), np.intp)
     first[cs_cell[::-1]] = np.arange(len(cs_cell))[::-1]
-    corner_vertex = vinv.reshape(-1, 4)[first]  # (n_cells, 4)
+    corner_vertex = vertex_of[inverse].reshape(-1, 4)[first]  # (n_cells, 4)
     return _Corners(D2, uniq, cfgu, vmin[corner_vertex], varg[corner_vertex])
 
 
@@ -951,36 +950,70 @@ def _final_polygons(b: _Final, d: float, side: str) -> tuple[IntArray, ObjectArr
     return np.tile(b.variant, 2), np.concatenate(out)
 
 
+def _merged_rects(cells: IntArray, band_level: int) -> tuple[IntArray, ...]:
+    """Cells ``(variant, level, ix, iy)`` of one variant merged into fewer rectangles
+    covering the same set: four siblings into their parent (from the finest level up),
+    then each level's runs along x into one. Returns ``x0, y0, x1, y1`` in band-level
+    grid units."""
+    level = cells[:, 1].astype(np.int64)
+    ix, iy = cells[:, 2].astype(np.int64), cells[:, 3].astype(np.int64)
+    for lv in range(band_level, 0, -1):
+        at = level == lv
+        if not at.any():
+            continue
+        parent = (ix[at] // 2) * (2**31) + iy[at] // 2
+        uniq, inv, count = np.unique(parent, return_inverse=True, return_counts=True)
+        full = count[inv.reshape(-1)] == 4
+        if not full.any():
+            continue
+        whole = uniq[count == 4]
+        drop = np.flatnonzero(at)[full]
+        keep = np.ones(len(level), bool)
+        keep[drop] = False
+        level = np.concatenate([level[keep], np.full(len(whole), lv - 1)])
+        ix = np.concatenate([ix[keep], whole // (2**31)])
+        iy = np.concatenate([iy[keep], whole % (2**31)])
+    # Runs along x of one level and row: sort by (level, iy, ix); a run breaks where the
+    # next cell is not the right neighbour.
+    order = np.lexsort((ix, iy, level))
+    level, ix, iy = level[order], ix[order], iy[order]
+    new = np.ones(len(level), bool)
+    new[1:] = (level[1:] != level[:-1]) | (iy[1:] != iy[:-1]) | (ix[1:] != ix[:-1] + 1)
+    first = np.flatnonzero(new)
+    last = np.concatenate([first[1:], [len(level)]]) - 1
+    m = 2 ** (band_level - level[first])
+    return ix[first] * m, iy[first] * m, (ix[last] + 1) * m, (iy[first] + 1) * m
+
+
 def _grid_boxes(
     cells: IntArray, band: IntArray, band_level: int, origin: tuple[float, float], hb: float
 ) -> ObjectArray:
-    """Cells ``(variant, level, ix, iy)`` as polygons that match each other and the band's
-    pieces exactly (a coverage): each edge has a vertex at every corner of these cells and
-    of the band cells ``(variant, ix, iy)`` (level ``band_level``) that lies on it.
+    """Cells ``(variant, level, ix, iy)``, merged (:func:`_merged_rects`), as polygons that
+    match each other and the band's pieces exactly (a coverage): each edge has a vertex at
+    every corner of these rectangles and of the band cells ``(variant, ix, iy)`` (level
+    ``band_level``) that lies on it.
 
     The band's pieces have no other vertex on a cell's edge: their edge crossings are
     never on an edge shared with one of these cells (:mod:`hexdesign.constraints.interference`).
     """
     if len(cells) == 0:
         return np.zeros(0, dtype=object)
-    n = len(cells)
-    m = (2 ** (band_level - cells[:, 1])).astype(np.int64)
-    x0 = cells[:, 2].astype(np.int64) * m
-    y0 = cells[:, 3].astype(np.int64) * m
+    x0, y0, x1, y1 = _merged_rects(cells, band_level)
+    n = len(x0)
     bx, by = band[:, 1].astype(np.int64), band[:, 2].astype(np.int64)
     # Every corner, in band-level grid units, keyed row-wise and column-wise.
-    px = np.concatenate([x0, x0 + m, x0 + m, x0, bx, bx + 1, bx + 1, bx])
-    py = np.concatenate([y0, y0, y0 + m, y0 + m, by, by, by + 1, by + 1])
+    px = np.concatenate([x0, x1, x1, x0, bx, bx + 1, bx + 1, bx])
+    py = np.concatenate([y0, y0, y1, y1, by, by, by + 1, by + 1])
     big = int(max(px.max(), py.max())) + 2
     rows = np.unique(py * big + px)  # sorted by (y, x)
     cols = np.unique(px * big + py)  # sorted by (x, y)
     # Per side (counter-clockwise from the lower left corner): the fixed coordinate, the
     # run's ends, the key array searched and whether the ring runs backwards along it.
     sides = (
-        (rows, y0, x0, x0 + m, False),  # bottom, x ascending
-        (cols, x0 + m, y0, y0 + m, False),  # right, y ascending
-        (rows, y0 + m, x0, x0 + m, True),  # top, x descending
-        (cols, x0, y0, y0 + m, True),  # left, y descending
+        (rows, y0, x0, x1, False),  # bottom, x ascending
+        (cols, x1, y0, y1, False),  # right, y ascending
+        (rows, y1, x0, x1, True),  # top, x descending
+        (cols, x0, y0, y1, True),  # left, y descending
     )
     box, side_of, pos, keys = [], [], [], []
     for s_idx, (arr, fixed, lo, hi, backwards) in enumerate(sides):
@@ -994,8 +1027,8 @@ def _grid_boxes(
         side_of += [np.full(n + len(b), s_idx)]
         pos += [np.full(n, -1), k]
         corner = (
-            [x0, y0] if s_idx == 0 else [x0 + m, y0] if s_idx == 1 else
-            [x0 + m, y0 + m] if s_idx == 2 else [x0, y0 + m]
+            [x0, y0] if s_idx == 0 else [x1, y0] if s_idx == 1 else
+            [x1, y1] if s_idx == 2 else [x0, y1]
         )  # fmt: skip
         run = arr[at]
         along = run % big
