@@ -513,6 +513,8 @@ class _Corners:
     cfg: FloatArray  # (u, 3): the minimising configuration of each
     H: FloatArray  # (n_cells, 4): per cell corner, the least value over the segments there
     corner_eval: IntArray  # (n_cells, 4): the row of ``uniq`` that gave it
+    code: IntArray  # (u,): sorted integer keys of ``uniq`` (see :func:`_corner_values`)
+    values: FloatArray  # (u,): the value of each
 
 
 def _first_cells(V: int, nx: int, ny: int, segs: IntArray) -> _Cells:
@@ -528,7 +530,12 @@ def _first_cells(V: int, nx: int, ny: int, segs: IntArray) -> _Cells:
 
 
 def _corner_values(
-    data: _ThickData, cells: _Cells, h: float, origin: tuple[float, float]
+    data: _ThickData,
+    cells: _Cells,
+    h: float,
+    origin: tuple[float, float],
+    grid: tuple[int, int],
+    parent: _Corners | None,
 ) -> _Corners:
     """Evaluate every (variant, segment, corner) once; one value per grid vertex.
 
@@ -536,6 +543,9 @@ def _corner_values(
     configuration. A segment below d2 at a vertex is active in every cell around it,
     so neighbours agree wherever it matters; a value below a cell's own is still a
     valid corner value for its lower bound, and any configuration an upper bound.
+    ``grid``: the vertices per side at this level; a vertex of the ``parent`` level (both
+    indices even) keeps the value and configuration evaluated there (the same design:
+    ``(i / 2) (2 h) == i h`` exactly).
     """
     xmin, ymin = origin
     cs_cell = cells.cs_cell
@@ -545,7 +555,7 @@ def _corner_values(
     seg = np.repeat(cells.cs_seg, 4).astype(np.int64)
     # Integer keys (vertex major, segment minor): one sort gives the evaluations and,
     # from their sorted keys, the vertices.
-    nx, ny, ns = int(vx.max()) + 1, int(vy.max()) + 1, int(seg.max()) + 1
+    nx, ny, ns = grid[0], grid[1], len(data.M1)
     vertex_code = (cv * nx + vx) * ny + vy
     code, inverse = np.unique(vertex_code * ns + seg, return_inverse=True)
     inverse = inverse.reshape(-1)
@@ -555,7 +565,23 @@ def _corner_values(
     u_x = (u_vertex // ny) % nx
     u_v = u_vertex // (nx * ny)
     uniq = np.stack([u_v, u_seg, u_x, u_y], axis=1).astype(np.intp)
-    D2u, cfgu = data.squared_clearance(uniq[:, 0], uniq[:, 1], xmin + u_x * h, ymin + u_y * h)
+    D2u = np.empty(len(code))
+    cfgu = np.empty((len(code), 3))
+    todo = np.arange(len(code))
+    if parent is not None and len(parent.code):
+        even = np.flatnonzero((u_x % 2 == 0) & (u_y % 2 == 0))
+        pnx, pny = (nx - 1) // 2 + 1, (ny - 1) // 2 + 1
+        pcode = ((u_v[even] * pnx + u_x[even] // 2) * pny + u_y[even] // 2) * ns + u_seg[even]
+        at = np.minimum(np.searchsorted(parent.code, pcode), len(parent.code) - 1)
+        found = parent.code[at] == pcode
+        D2u[even[found]] = parent.values[at[found]]
+        cfgu[even[found]] = parent.cfg[at[found]]
+        known = np.zeros(len(code), bool)
+        known[even[found]] = True
+        todo = np.flatnonzero(~known)
+    D2u[todo], cfgu[todo] = data.squared_clearance(
+        uniq[todo, 0], uniq[todo, 1], xmin + u_x[todo] * h, ymin + u_y[todo] * h
+    )
     D2 = D2u[inverse]  # (n_cs * 4,)
     change = np.concatenate([[True], u_vertex[1:] != u_vertex[:-1]])
     starts = np.flatnonzero(change)
@@ -567,7 +593,7 @@ def _corner_values(
     first = np.zeros(len(cells.v), np.intp)
     first[cs_cell[::-1]] = np.arange(len(cs_cell))[::-1]
     corner_vertex = vertex_of[inverse].reshape(-1, 4)[first]  # (n_cells, 4)
-    return _Corners(D2, uniq, cfgu, vmin[corner_vertex], varg[corner_vertex])
+    return _Corners(D2, uniq, cfgu, vmin[corner_vertex], varg[corner_vertex], code, D2u)
 
 
 def _cell_upper_bounds(
@@ -599,7 +625,20 @@ def _cell_upper_bounds(
         best = np.minimum(best, q.max(axis=1))
         Ls.append(L)
         ms.append(m)
-    cell_ub[which] = best
+    # The blend of the corners' configurations (see :func:`_blended_excess`, with ell = 0).
+    n = len(which)
+    centre = np.stack([X.mean(axis=1), Y.mean(axis=1)], axis=1)
+    local = np.broadcast_to((_CORNERS[None].astype(float) - 0.5) * h, (n, 4, 2))
+    maps = [
+        (L[which], m[which] + np.einsum("nij,nj->ni", L[which], centre))
+        for L, m in zip(Ls, ms, strict=True)
+    ]
+    blend = np.zeros(n)
+    for tri in _TRIANGLES:
+        blend = np.maximum(
+            blend, _blended_excess(np.zeros((n, 3)), local[:, list(tri)], [maps[k] for k in tri])
+        )
+    cell_ub[which] = np.minimum(best, blend)
     return cell_ub, Ls, ms
 
 
@@ -756,13 +795,16 @@ def _quadtree(
     cells = _first_cells(V, nx, ny, segs)
     tree = _Tree(band_error=np.zeros(V))
     level = 0
+    parent: _Corners | None = None
     for level in range(max_level + 1):
         n_cells = len(cells.v)
         if n_cells == 0:
             break
         h = h0 / 2**level
         in_kink = tree.band_level >= 0
-        corners = _corner_values(data, cells, h, origin)
+        grid = (nx * 2**level + 1, ny * 2**level + 1)
+        corners = _corner_values(data, cells, h, origin, grid, parent)
+        parent = corners
         H = corners.H
         kap = var.kappa[cells.v]
         # A cell with corners on both sides of d^2 is undecided: UB >= max H, LB <= min H.
