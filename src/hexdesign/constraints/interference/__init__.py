@@ -81,8 +81,10 @@ an actual configuration.
 *Certified bounds on a cell of the design plane.* For a fixed configuration
 ``(s, t, lambda)``, ``|f|^2`` is a convex quadratic of ``x`` whose Hessian is
 ``2 L^T L``, ``L = [(1 - s) a_i - (1 - t) a_j, s p_i - t p_j]``, and
-``|L|_F^2 <= kappa = max(|a_i - a_j|^2, |b_i - b_j|^2, 2)`` (a convex function of
-``(s, t)``, largest at a corner). Hence ``G2(x) - kappa |x - c|^2`` is a minimum of
+its largest eigenvalue is at most ``kappa``, the largest over the corners of the
+``(s, t)`` box and over the segments (the spectral norm of ``L`` is a convex function
+of ``(s, t)``, largest at a corner; ``kappa`` is at most the Frobenius bound
+``max(|a_i - a_j|^2, |b_i - b_j|^2, 2)``). Hence ``G2(x) - kappa |x - c|^2`` is a minimum of
 concave functions, concave, and on each half (triangle) of a square cell of side ``h``
 
 * ``LB(x) = ell(x) + kappa |x - c|^2 - kappa h^2 / 2 <= G2(x)``, ``ell`` the linear

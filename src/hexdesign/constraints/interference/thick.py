@@ -8,7 +8,7 @@ from __future__ import annotations
 import hashlib
 import math
 from collections import OrderedDict
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 import shapely
@@ -53,7 +53,7 @@ class _Variants:
     s1: FloatArray
     t0: FloatArray
     t1: FloatArray
-    kappa: FloatArray  # bound on |L|_F^2, see the module docstring
+    kappa: FloatArray  # bound on the largest eigenvalue of L^T L, see the module docstring
 
 
 def _variants(problem: Problem, plist: tuple[Pair, ...]) -> _Variants:
@@ -86,6 +86,30 @@ def _variants(problem: Problem, plist: tuple[Pair, ...]) -> _Variants:
         arr[:, 6],
         arr[:, 7],
     )
+
+
+def _spectral_kappa(
+    ai: FloatArray, aj: FloatArray, pi: FloatArray, pj: FloatArray, var: _Variants
+) -> FloatArray:
+    """Per variant, the largest eigenvalue of ``L^T L`` over its parameter box and every
+    segment (``ai`` (V, 3), ``pi`` (V, S, 3)), at least 1 (and at most the Frobenius
+    bound of :func:`_variants`).
+
+    ``L = [(1 - s) a_i - (1 - t) a_j, s p_i - t p_j]`` is affine in ``(s, t)`` and its
+    spectral norm convex, so the largest value is at a corner of the box.
+    """
+    out = np.ones(len(var.pair))
+    for s in (var.s0, var.s1):
+        for t in (var.t0, var.t1):
+            c1 = (1.0 - s)[:, None] * ai - (1.0 - t)[:, None] * aj  # (V, 3)
+            c2 = s[:, None, None] * pi - t[:, None, None] * pj  # (V, S, 3)
+            A = np.sum(c1 * c1, axis=-1)[:, None]
+            C = np.sum(c2 * c2, axis=-1)
+            B = np.sum(c1[:, None, :] * c2, axis=-1)
+            top = 0.5 * (A + C) + np.sqrt((0.5 * (A - C)) ** 2 + B * B)
+            out = np.maximum(out, top.max(axis=1, initial=0.0))
+    # Rounding: a hair above the exact value, never above the Frobenius bound.
+    return np.minimum(out * (1.0 + 1e-12), np.maximum(var.kappa, out))
 
 
 def _static_closest(
@@ -1208,10 +1232,9 @@ def thick_regions(
             "shorten or split the trajectories, or split the problem"
         )
     a = base_directions(ctx.problem)
-    data = _ThickData(
-        a[var.i], a[var.j], seg.platform[:, var.i].swapaxes(0, 1), seg.platform[:, var.j].swapaxes(0, 1),
-        seg.start, seg.step, var,
-    )  # fmt: skip
+    pi, pj = seg.platform[:, var.i].swapaxes(0, 1), seg.platform[:, var.j].swapaxes(0, 1)
+    var = replace(var, kappa=_spectral_kappa(a[var.i], a[var.j], pi, pj, var))
+    data = _ThickData(a[var.i], a[var.j], pi, pj, seg.start, seg.step, var)
     segs = np.arange(len(seg.start)) if segs is None else segs
     tau = clearance_tolerance(ctx.eps, ctx.window)
     done = _variant_leaves(data, d, ctx.window, tau, segs)
