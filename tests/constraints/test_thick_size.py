@@ -48,8 +48,8 @@ def test_flat_thick_reproducer() -> None:
     assert "interference" in regions.kinds
 
 
-@pytest.mark.slow  # about 15 s of CPU: the thick-link quadtree of 28 pairs
 def test_eight_legs_reproducer_says_why_legs_are_empty() -> None:
+    # About 3 s of CPU (was 15 s, behind --run-slow): the thick-link quadtrees of 28 pairs.
     regions = allowable_region(load_problem(DATA / "slow_thick_links_8legs.yaml"))
     empty = [i for i, leg in enumerate(regions.legs) if leg.is_empty]
     assert empty and all(regions.leg_reasons[i] for i in empty)
