@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import threading
 from collections import OrderedDict
 from dataclasses import dataclass, field, fields, replace
 
@@ -1266,12 +1267,14 @@ class _Computed:
 #: which differ only in the polygons drawn from them.
 _LEAVES_CACHE: OrderedDict[str, _Computed] = OrderedDict()
 _LEAVES_CACHE_SIZE = 2
+_LEAVES_LOCK = threading.Lock()  # the explorer's server may call from several threads
 
 
 def clear_cache() -> None:
     """Forget the quadtrees and forbidden sets kept from earlier calls (a benchmark times
     each call from scratch)."""
-    _LEAVES_CACHE.clear()
+    with _LEAVES_LOCK:
+        _LEAVES_CACHE.clear()
 
 
 def _variant_leaves(
@@ -1285,14 +1288,16 @@ def _variant_leaves(
     memory of one variant at a time), remembered with the forbidden sets drawn from them
     for the next calls with the same inputs."""
     key = data.digest(d, tuple(window), tau, segs.tolist())
-    if key in _LEAVES_CACHE:
-        _LEAVES_CACHE.move_to_end(key)
-        return _LEAVES_CACHE[key]
+    with _LEAVES_LOCK:
+        if key in _LEAVES_CACHE:
+            _LEAVES_CACHE.move_to_end(key)
+            return _LEAVES_CACHE[key]
     leaves = [_quadtree(data.only(v), d, window, tau, segs) for v in range(len(data.var.pair))]
     done = _Computed(leaves)
-    _LEAVES_CACHE[key] = done
-    while len(_LEAVES_CACHE) > _LEAVES_CACHE_SIZE:
-        _LEAVES_CACHE.popitem(last=False)
+    with _LEAVES_LOCK:
+        _LEAVES_CACHE[key] = done
+        while len(_LEAVES_CACHE) > _LEAVES_CACHE_SIZE:
+            _LEAVES_CACHE.popitem(last=False)
     return done
 
 
