@@ -5,8 +5,11 @@ See the section "Links with thickness" of :mod:`hexdesign.constraints.interferen
 
 from __future__ import annotations
 
+import hashlib
 import math
-from dataclasses import dataclass, field
+import threading
+from collections import OrderedDict
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 import shapely
@@ -51,7 +54,7 @@ class _Variants:
     s1: FloatArray
     t0: FloatArray
     t1: FloatArray
-    kappa: FloatArray  # bound on |L|_F^2, see the module docstring
+    kappa: FloatArray  # bound on the largest eigenvalue of L^T L, see the module docstring
 
 
 def _variants(problem: Problem, plist: tuple[Pair, ...]) -> _Variants:
@@ -84,6 +87,30 @@ def _variants(problem: Problem, plist: tuple[Pair, ...]) -> _Variants:
         arr[:, 6],
         arr[:, 7],
     )
+
+
+def _spectral_kappa(
+    ai: FloatArray, aj: FloatArray, pi: FloatArray, pj: FloatArray, var: _Variants
+) -> FloatArray:
+    """Per variant, the largest eigenvalue of ``L^T L`` over its parameter box and every
+    segment (``ai`` (V, 3), ``pi`` (V, S, 3)), at least 1 (and at most the Frobenius
+    bound of :func:`_variants`).
+
+    ``L = [(1 - s) a_i - (1 - t) a_j, s p_i - t p_j]`` is affine in ``(s, t)`` and its
+    spectral norm convex, so the largest value is at a corner of the box.
+    """
+    out = np.ones(len(var.pair))
+    for s in (var.s0, var.s1):
+        for t in (var.t0, var.t1):
+            c1 = (1.0 - s)[:, None] * ai - (1.0 - t)[:, None] * aj  # (V, 3)
+            c2 = s[:, None, None] * pi - t[:, None, None] * pj  # (V, S, 3)
+            A = np.sum(c1 * c1, axis=-1)[:, None]
+            C = np.sum(c2 * c2, axis=-1)
+            B = np.sum(c1[:, None, :] * c2, axis=-1)
+            top = 0.5 * (A + C) + np.sqrt((0.5 * (A - C)) ** 2 + B * B)
+            out = np.maximum(out, top.max(axis=1, initial=0.0))
+    # Rounding: a hair above the exact value, never above the Frobenius bound.
+    return np.minimum(out * (1.0 + 1e-12), np.maximum(var.kappa, out))
 
 
 def _static_closest(
@@ -128,7 +155,6 @@ def _min_over_lambda(
     bs, bt, bl = np.zeros(len(f0)), np.zeros(len(f0)), np.zeros(len(f0))
 
     def candidate(s: FloatArray, t: FloatArray, lam: FloatArray) -> None:
-        nonlocal best, bs, bt, bl
         s = np.clip(s, s0, s1)
         t = np.clip(t, t0, t1)
         lam = np.clip(lam, 0.0, 1.0)
@@ -138,10 +164,10 @@ def _min_over_lambda(
             + 2.0 * (s * fu - t * fv + w * fg - s * t * uv + s * w * ug - t * w * vg)
         )  # fmt: skip
         better = val < best
-        best = np.where(better, val, best)
-        bs = np.where(better, s, bs)
-        bt = np.where(better, t, bt)
-        bl = np.where(better, lam, bl)
+        np.copyto(best, val, where=better)
+        np.copyto(bs, s, where=better)
+        np.copyto(bt, t, where=better)
+        np.copyto(bl, lam, where=better)
 
     def safe(
         num: FloatArray, den: FloatArray, ok: BoolArray, fallback: FloatArray | float
@@ -263,6 +289,25 @@ class _ThickData:
         m = (ss - tt) * (self.M1[s] + lam * self.g[s])
         return np.stack([col1, col2], axis=-1), m
 
+    def only(self, v: int) -> _ThickData:
+        """The data of variant ``v`` alone (its index becomes 0)."""
+        k = slice(v, v + 1)
+        var = self.var
+        return _ThickData(
+            self.ai[k], self.aj[k], self.pi[k], self.pj[k], self.M1, self.g,
+            _Variants(*(getattr(var, f.name)[k] for f in fields(var))),
+        )  # fmt: skip
+
+    def digest(self, *extra: object) -> str:
+        """A key of the data and ``extra`` (for :func:`_variant_leaves`' cache)."""
+        h = hashlib.blake2b(digest_size=20)
+        for arr in (self.ai, self.aj, self.pi, self.pj, self.M1, self.g):
+            h.update(np.ascontiguousarray(arr).tobytes())
+        for f in fields(self.var):
+            h.update(np.ascontiguousarray(getattr(self.var, f.name)).tobytes())
+        h.update(repr(extra).encode())
+        return h.hexdigest()
+
 
 def clearance_tolerance(eps: float, window: tuple[float, float, float, float]) -> float:
     """The clearance tolerance ``tau`` of thick links, in length units.
@@ -276,6 +321,31 @@ def clearance_tolerance(eps: float, window: tuple[float, float, float, float]) -
     """
     size = max(window[2] - window[0], window[3] - window[1])
     return max(float(eps), THICK_RELATIVE_TOLERANCE * size)
+
+
+def gap_budget(d: float, tau: float) -> float:
+    """The largest gap ``e`` between certified bounds of ``G2`` that keeps ``|G - d| <= tau``.
+
+    A design the polygons classify wrongly has ``low < d^2 <= up`` and ``G^2`` in
+    ``[low, up]`` with ``up - low <= e``. If ``G >= d``, ``G - d <= e / (2 d)``; if
+    ``G < d``, ``G^2 >= d^2 - e`` and ``d - G <= d - sqrt(d^2 - e)``. Both are at most
+    ``tau`` for ``e = tau (2 d - tau)`` when ``tau < d`` (``2 tau d`` otherwise: then
+    ``d - G <= d <= tau``), about twice the ``tau d`` of dividing by ``d`` alone.
+
+    >>> gap_budget(3.0, 0.5)
+    2.75
+    """
+    return tau * (2.0 * d - tau) if tau < d else 2.0 * tau * d
+
+
+def clearance_error(e: float, d: float) -> float:
+    """The clearance error, in length units, of a gap ``e`` between bounds of ``G2``
+    (see :func:`gap_budget`, whose budget it maps back to ``tau``).
+
+    >>> round(clearance_error(gap_budget(3.0, 0.01), 3.0), 12)
+    0.01
+    """
+    return max(d - math.sqrt(max(d * d - e, 0.0)), e / (2.0 * d))
 
 
 def _project_to_triangle(p: FloatArray, A: FloatArray, B: FloatArray, C: FloatArray) -> FloatArray:
@@ -331,18 +401,6 @@ def _max_concave_on_triangle(
     return best
 
 
-def _unique_rows(keys: IntArray) -> tuple[IntArray, IntArray]:
-    """``np.unique(keys, axis=0, return_inverse=True)`` for non-negative integer rows, faster."""
-    span = keys.max(axis=0).astype(float) + 1.0
-    if float(np.prod(span)) < 2.0**62:
-        mult = np.cumprod(np.concatenate([[1], span[:0:-1].astype(np.int64)]))[::-1]
-        code = keys.astype(np.int64) @ mult
-        _, first, inverse = np.unique(code, return_index=True, return_inverse=True)
-        return keys[first], inverse.reshape(-1)
-    uniq, inverse = np.unique(keys, axis=0, return_inverse=True)
-    return uniq, inverse.reshape(-1)
-
-
 # Corners of a unit cell, counter-clockwise from (0, 0); its two triangles.
 _CORNERS = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], np.intp)
 _TRIANGLES = ((0, 1, 2), (0, 2, 3))
@@ -361,9 +419,16 @@ def _cell_lower_bound(D2: FloatArray, kappa: FloatArray, h: FloatArray) -> Float
     """A lower bound of ``G2`` over each cell from its corner values (n, 4): concavity and Lipschitz."""
     local = (_CORNERS[None].astype(float) - 0.5) * h[:, None, None]  # (n, 4, 2)
     out = np.full(len(D2), np.inf)
-    for tri in _TRIANGLES:
+    v0, v1, v2, v3 = D2[:, 0], D2[:, 1], D2[:, 2], D2[:, 3]
+    # The planes through the corners of each triangle, in closed form (corners at
+    # (+-h/2, +-h/2) from the centre): both take (v0 + v2) / 2 at the centre.
+    alpha = 0.5 * (v0 + v2)
+    slopes = (
+        np.stack([v1 - v0, v2 - v1], axis=1) / h[:, None],
+        np.stack([v2 - v3, v3 - v0], axis=1) / h[:, None],
+    )
+    for tri, beta in zip(_TRIANGLES, slopes, strict=True):
         P = local[:, list(tri)]
-        alpha, beta = _planes_through(P, D2[:, list(tri)])
         star = -beta / (2.0 * kappa[:, None])
         u = _project_to_triangle(star, P[:, 0], P[:, 1], P[:, 2])
         val = alpha + np.sum(beta * u, axis=1) + kappa * np.sum(u * u, axis=1) - 0.5 * kappa * h**2
@@ -409,7 +474,7 @@ class _Leaves:
     allowed: IntArray  # (n, 4): the same for allowed cells
     band: IntArray  # (n, 3): variant, ix, iy of the band cells (level band_level)
     band_values: FloatArray  # (n, 4): the clipped squared clearance H at their corners
-    band_error: FloatArray  # (V,): per variant, the largest max_T (UB - LB) over band cells
+    band_error: FloatArray  # (V,): per variant, the largest max_T max (UB - ell) over band cells
     kink: IntArray  # (n, 3): variant, ix, iy of the cells (at band_level) refined further
     kink_forbidden: tuple[IntArray, FloatArray]  # variant, rect of forbidden cells inside them
     kink_final: _Final
@@ -473,6 +538,8 @@ class _Corners:
     cfg: FloatArray  # (u, 3): the minimising configuration of each
     H: FloatArray  # (n_cells, 4): per cell corner, the least value over the segments there
     corner_eval: IntArray  # (n_cells, 4): the row of ``uniq`` that gave it
+    code: IntArray  # (u,): sorted integer keys of ``uniq`` (see :func:`_corner_values`)
+    values: FloatArray  # (u,): the value of each
 
 
 def _first_cells(V: int, nx: int, ny: int, segs: IntArray) -> _Cells:
@@ -488,7 +555,12 @@ def _first_cells(V: int, nx: int, ny: int, segs: IntArray) -> _Cells:
 
 
 def _corner_values(
-    data: _ThickData, cells: _Cells, h: float, origin: tuple[float, float]
+    data: _ThickData,
+    cells: _Cells,
+    h: float,
+    origin: tuple[float, float],
+    grid: tuple[int, int],
+    parent: _Corners | None,
 ) -> _Corners:
     """Evaluate every (variant, segment, corner) once; one value per grid vertex.
 
@@ -496,52 +568,102 @@ def _corner_values(
     configuration. A segment below d2 at a vertex is active in every cell around it,
     so neighbours agree wherever it matters; a value below a cell's own is still a
     valid corner value for its lower bound, and any configuration an upper bound.
+    ``grid``: the vertices per side at this level; a vertex of the ``parent`` level (both
+    indices even) keeps the value and configuration evaluated there (the same design:
+    ``(i / 2) (2 h) == i h`` exactly).
     """
     xmin, ymin = origin
     cs_cell = cells.cs_cell
-    vx = (cells.x[cs_cell, None] + _CORNERS[None, :, 0]).ravel()
-    vy = (cells.y[cs_cell, None] + _CORNERS[None, :, 1]).ravel()
-    cv = np.repeat(cells.v[cs_cell], 4)
-    uniq, inverse = _unique_rows(np.stack([cv, np.repeat(cells.cs_seg, 4), vx, vy], axis=1))
-    D2u, cfgu = data.squared_clearance(
-        uniq[:, 0], uniq[:, 1], xmin + uniq[:, 2] * h, ymin + uniq[:, 3] * h
+    vx = (cells.x[cs_cell, None] + _CORNERS[None, :, 0]).ravel().astype(np.int64)
+    vy = (cells.y[cs_cell, None] + _CORNERS[None, :, 1]).ravel().astype(np.int64)
+    cv = np.repeat(cells.v[cs_cell], 4).astype(np.int64)
+    seg = np.repeat(cells.cs_seg, 4).astype(np.int64)
+    # Integer keys (vertex major, segment minor): one sort gives the evaluations and,
+    # from their sorted keys, the vertices.
+    nx, ny, ns = grid[0], grid[1], len(data.M1)
+    vertex_code = (cv * nx + vx) * ny + vy
+    code, inverse = np.unique(vertex_code * ns + seg, return_inverse=True)
+    inverse = inverse.reshape(-1)
+    u_vertex = code // ns
+    u_seg = code - u_vertex * ns
+    u_y = u_vertex % ny
+    u_x = (u_vertex // ny) % nx
+    u_v = u_vertex // (nx * ny)
+    uniq = np.stack([u_v, u_seg, u_x, u_y], axis=1).astype(np.intp)
+    D2u = np.empty(len(code))
+    cfgu = np.empty((len(code), 3))
+    todo = np.arange(len(code))
+    if parent is not None and len(parent.code):
+        even = np.flatnonzero((u_x % 2 == 0) & (u_y % 2 == 0))
+        pnx, pny = (nx - 1) // 2 + 1, (ny - 1) // 2 + 1
+        pcode = ((u_v[even] * pnx + u_x[even] // 2) * pny + u_y[even] // 2) * ns + u_seg[even]
+        at = np.minimum(np.searchsorted(parent.code, pcode), len(parent.code) - 1)
+        found = parent.code[at] == pcode
+        D2u[even[found]] = parent.values[at[found]]
+        cfgu[even[found]] = parent.cfg[at[found]]
+        known = np.zeros(len(code), bool)
+        known[even[found]] = True
+        todo = np.flatnonzero(~known)
+    D2u[todo], cfgu[todo] = data.squared_clearance(
+        uniq[todo, 0], uniq[todo, 1], xmin + u_x[todo] * h, ymin + u_y[todo] * h
     )
     D2 = D2u[inverse]  # (n_cs * 4,)
-    vuniq, vinv = _unique_rows(np.stack([cv, vx, vy], axis=1))
-    vmin = np.full(len(vuniq), np.inf)
-    np.minimum.at(vmin, vinv, D2)
-    varg = np.zeros(len(vuniq), np.intp)
-    at_min = np.flatnonzero(D2 <= vmin[vinv])
-    varg[vinv[at_min]] = inverse[at_min]
+    change = np.concatenate([[True], u_vertex[1:] != u_vertex[:-1]])
+    starts = np.flatnonzero(change)
+    vertex_of = np.cumsum(change) - 1  # per evaluation
+    vmin = np.minimum.reduceat(D2u, starts)
+    varg = np.zeros(len(starts), np.intp)
+    at_min = np.flatnonzero(D2u <= vmin[vertex_of])
+    varg[vertex_of[at_min]] = at_min
     first = np.zeros(len(cells.v), np.intp)
     first[cs_cell[::-1]] = np.arange(len(cs_cell))[::-1]
-    corner_vertex = vinv.reshape(-1, 4)[first]  # (n_cells, 4)
-    return _Corners(D2, uniq, cfgu, vmin[corner_vertex], varg[corner_vertex])
+    corner_vertex = vertex_of[inverse].reshape(-1, 4)[first]  # (n_cells, 4)
+    return _Corners(D2, uniq, cfgu, vmin[corner_vertex], varg[corner_vertex], code, D2u)
 
 
 def _cell_upper_bounds(
-    data: _ThickData, cells: _Cells, corners: _Corners, h: float, origin: tuple[float, float]
+    data: _ThickData,
+    cells: _Cells,
+    corners: _Corners,
+    h: float,
+    origin: tuple[float, float],
+    which: IntArray,
 ) -> tuple[FloatArray, list[FloatArray], list[FloatArray]]:
-    """The upper bound of ``G2`` over each cell (the least over its corners' configurations
-    of the largest ``|L x + m|^2`` at its corners, a convex function), and those maps."""
+    """The upper bound of ``G2`` over the cells ``which`` (the least over its corners'
+    configurations of the largest ``|L x + m|^2`` at its corners, a convex function;
+    ``inf`` for the other cells), and those maps for every cell."""
     xmin, ymin = origin
-    corner_xy = np.stack(
-        [
-            xmin + (cells.x[:, None] + _CORNERS[None, :, 0]) * h,
-            ymin + (cells.y[:, None] + _CORNERS[None, :, 1]) * h,
-        ],
-        axis=-1,
-    )  # (n_cells, 4, 2)
+    X = xmin + (cells.x[which, None] + _CORNERS[None, :, 0]) * h  # (n_which, 4)
+    Y = ymin + (cells.y[which, None] + _CORNERS[None, :, 1]) * h
     cell_ub = np.full(len(cells.v), np.inf)
+    best = np.full(len(which), np.inf)
     Ls, ms = [], []
     uniq = corners.uniq
     for k in range(4):
         e = corners.corner_eval[:, k]
         L, m = data.configuration_map(uniq[e, 0], uniq[e, 1], corners.cfg[e])
-        f = np.einsum("nij,ncj->nci", L, corner_xy) + m[:, None, :]
-        cell_ub = np.minimum(cell_ub, np.sum(f * f, axis=-1).max(axis=1))
+        Lw, mw = L[which], m[which]
+        q = np.zeros_like(X)
+        for i in range(3):
+            f = Lw[:, i, 0, None] * X + Lw[:, i, 1, None] * Y + mw[:, i, None]
+            q += f * f
+        best = np.minimum(best, q.max(axis=1))
         Ls.append(L)
         ms.append(m)
+    # The blend of the corners' configurations (see :func:`_blended_excess`, with ell = 0).
+    n = len(which)
+    centre = np.stack([X.mean(axis=1), Y.mean(axis=1)], axis=1)
+    local = np.broadcast_to((_CORNERS[None].astype(float) - 0.5) * h, (n, 4, 2))
+    maps = [
+        (L[which], m[which] + np.einsum("nij,nj->ni", L[which], centre))
+        for L, m in zip(Ls, ms, strict=True)
+    ]
+    blend = np.zeros(n)
+    for tri in _TRIANGLES:
+        blend = np.maximum(
+            blend, _blended_excess(np.zeros((n, 3)), local[:, list(tri)], [maps[k] for k in tri])
+        )
+    cell_ub[which] = np.minimum(best, blend)
     return cell_ub, Ls, ms
 
 
@@ -564,12 +686,18 @@ def _settle_undecided(
     cells that pass, or reach the last level, are kept with their bounds (:class:`_Final`).
     """
     Ls, ms, rect, kap = bounds
-    err, lower, upper = _second_order(
-        H[und], [L[und] for L in Ls], [m[und] for m in ms], rect[und], kap[und], h
-    )
-    total = err + 0.5 * kap[und] * h * h
-    passes = total <= tau * d
+    budget = gap_budget(d, tau)
+
+    def own_bounds(sub: IntArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """The cells' own bounds (:func:`_second_order`) and gap ``e``."""
+        err, lower, upper = _second_order(
+            H[sub], [L[sub] for L in Ls], [m[sub] for m in ms], rect[sub], kap[sub], h
+        )
+        return err + 0.5 * kap[sub] * h * h, lower, upper
+
     if tree.band_level >= 0:  # in the kinks
+        total, lower, upper = own_bounds(und)
+        passes = total <= budget
         final = passes | last
         if final.any():
             f_idx = und[final]
@@ -578,24 +706,28 @@ def _settle_undecided(
                     cells.v[f_idx], rect[f_idx], lower[final], upper[final], np.full(len(f_idx), h)
                 )
             )
-            tree.worst = max(tree.worst, float(total[final].max()) / d)
+            tree.worst = max(tree.worst, clearance_error(float(total[final].max()), d))
         return und[~final]
+    # On the band the polygons follow the linear interpolant ell of H: from outside
+    # ell - kappa h^2 / 2 <= LB, from inside ell + E >= UB (E the band's largest excess),
+    # a gap of E + kappa h^2 / 2 (module docstring).
+    excess = _band_excess(H[und], [L[und] for L in Ls], [m[und] for m in ms], rect[und], h)
+    band_gap = excess + 0.5 * kap[und] * h * h
+    passes = band_gap <= budget
     if not (passes.mean() >= PASS_FRACTION or last):
         return und
     tree.band_level = level
     good, bad = und[passes], und[~passes]
     tree.band = np.stack([cells.v[good], cells.x[good], cells.y[good]], axis=1)
     tree.band_values = H[good]
-    np.maximum.at(tree.band_error, cells.v[good], err[passes])
+    np.maximum.at(tree.band_error, cells.v[good], excess[passes])
     if len(good):
-        tree.worst = max(tree.worst, float(total[passes].max()) / d)
+        tree.worst = max(tree.worst, clearance_error(float(band_gap[passes].max()), d))
     tree.kink = np.stack([cells.v[bad], cells.x[bad], cells.y[bad]], axis=1)
     if last and len(bad):
-        sel = ~passes
-        tree.finals.append(
-            _Final(cells.v[bad], rect[bad], lower[sel], upper[sel], np.full(len(bad), h))
-        )
-        tree.worst = max(tree.worst, float(total[sel].max()) / d)
+        total, lower, upper = own_bounds(bad)
+        tree.finals.append(_Final(cells.v[bad], rect[bad], lower, upper, np.full(len(bad), h)))
+        tree.worst = max(tree.worst, clearance_error(float(total.max()), d))
         return np.zeros(0, np.intp)
     return bad
 
@@ -616,10 +748,15 @@ def _children(
     left without a segment are allowed (recorded when ``record_allowed``) and dropped."""
     cs_cell = cells.cs_cell
     sp_cs = np.flatnonzero(split[cs_cell])
-    lb_cs = _cell_lower_bound(
-        D2.reshape(-1, 4)[sp_cs], kappa[cells.v[cs_cell[sp_cs]]], np.full(len(sp_cs), h)
+    rows = D2.reshape(-1, 4)[sp_cs]
+    # A segment below d2 at a corner stays; the others, if their lower bound says so.
+    keep = rows.min(axis=1) < d2
+    test = np.flatnonzero(~keep)
+    keep[test] = (
+        _cell_lower_bound(rows[test], kappa[cells.v[cs_cell[sp_cs[test]]]], np.full(len(test), h))
+        < d2
     )
-    par_cs = sp_cs[lb_cs < d2]
+    par_cs = sp_cs[keep]
     new_id = np.full(len(cells.v), -1, np.intp)
     parents = np.flatnonzero(split)
     new_id[parents] = np.arange(len(parents))
@@ -675,6 +812,7 @@ def _quadtree(
     nx = max(1, math.ceil((xmax - xmin) / h0 - 1e-9))
     ny = max(1, math.ceil((ymax - ymin) / h0 - 1e-9))
     d2 = d * d
+    budget = gap_budget(d, tau)
     K = np.sqrt(var.kappa)
     # Below this size the first-order (Lipschitz) error alone is at most tau.
     h_min = tau / (4.0 * float(K.max(initial=2.0)))
@@ -682,17 +820,23 @@ def _quadtree(
     cells = _first_cells(V, nx, ny, segs)
     tree = _Tree(band_error=np.zeros(V))
     level = 0
+    parent: _Corners | None = None
     for level in range(max_level + 1):
         n_cells = len(cells.v)
         if n_cells == 0:
             break
         h = h0 / 2**level
         in_kink = tree.band_level >= 0
-        corners = _corner_values(data, cells, h, origin)
+        grid = (nx * 2**level + 1, ny * 2**level + 1)
+        corners = _corner_values(data, cells, h, origin, grid, parent)
+        parent = corners
         H = corners.H
         kap = var.kappa[cells.v]
-        cell_lb = _cell_lower_bound(H, kap, np.full(n_cells, h))
-        cell_ub, Ls, ms = _cell_upper_bounds(data, cells, corners, h, origin)
+        # A cell with corners on both sides of d^2 is undecided: UB >= max H, LB <= min H.
+        above, below = H.min(axis=1) >= d2, H.max(axis=1) < d2
+        cell_lb = np.full(n_cells, -np.inf)
+        cell_lb[above] = _cell_lower_bound(H[above], kap[above], np.full(int(above.sum()), h))
+        cell_ub, Ls, ms = _cell_upper_bounds(data, cells, corners, h, origin, np.flatnonzero(below))
         forbidden = cell_ub < d2
         allowed = cell_lb >= d2
         rect = np.stack(
@@ -715,7 +859,7 @@ def _quadtree(
         und = np.flatnonzero(~forbidden & ~allowed)
         last = level == max_level
         # The criterion needs kappa h^2 / 2 <= tau d: no use trying before.
-        if len(und) and (last or in_kink or 0.5 * float(var.kappa.min()) * h * h <= tau * d):
+        if len(und) and (last or in_kink or 0.5 * float(var.kappa.min()) * h * h <= budget):
             bounds = (Ls, ms, rect, kap)
             split[_settle_undecided(tree, cells, und, H, bounds, h, d, tau, level, last)] = True
         elif len(und):
@@ -770,6 +914,72 @@ def _second_order(
     return err, lower, upper
 
 
+def _band_excess(
+    H: FloatArray, Ls: list[FloatArray], ms: list[FloatArray], rect: FloatArray, h: float
+) -> FloatArray:
+    """``E`` of each cell (n,): an upper bound of ``G2 - ell`` over it, ``ell`` the linear
+    interpolant of its corner values ``H`` (n, 4) on each triangle.
+
+    Per triangle, the less of two bounds: ``UB - ell`` for the configuration of the corner of
+    least value (convex, so its largest corner value) and :func:`_blended_excess`.
+    """
+    n = len(H)
+    centre = np.stack([(rect[:, 0] + rect[:, 2]) / 2, (rect[:, 1] + rect[:, 3]) / 2], axis=1)
+    local = np.broadcast_to((_CORNERS[None].astype(float) - 0.5) * h, (n, 4, 2))
+    maps = [(L, m + np.einsum("nij,nj->ni", L, centre)) for L, m in zip(Ls, ms, strict=True)]
+    rows = np.arange(n)
+    excess = np.zeros(n)
+    for tri in _TRIANGLES:
+        P = local[:, list(tri)]
+        Ht = H[:, list(tri)]
+        pick = np.argmin(Ht, axis=1)
+        L = np.stack([maps[k][0] for k in tri], axis=1)[rows, pick]
+        m = np.stack([maps[k][1] for k in tri], axis=1)[rows, pick]
+        f = np.einsum("nij,ncj->nci", L, P) + m[:, None, :]
+        one = (np.sum(f * f, axis=-1) - Ht).max(axis=1)
+        blend = _blended_excess(Ht, P, [maps[k] for k in tri])
+        excess = np.maximum(excess, np.minimum(one, blend))
+    return excess
+
+
+def _blended_excess(
+    Ht: FloatArray, P: FloatArray, maps: list[tuple[FloatArray, FloatArray]]
+) -> FloatArray:
+    """An upper bound of ``G2 - ell`` on triangles ``P`` (n, 3, 2), ``ell`` the linear
+    interpolant of the corner values ``Ht`` (n, 3), from the configurations of all three
+    corners (``maps``: per corner, ``L`` (n, 3, 2) and ``m`` (n, 3) in the coordinates of ``P``).
+
+    Every configuration bounds ``G2`` from above, so does their blend with the barycentric
+    coordinates ``b_k(x)``: ``G2 - ell <= p = sum_k b_k (q_k - ell)``, ``q_k = |L_k x + m_k|^2``.
+    ``p`` is a cubic, at most its largest Bernstein coefficient (they are convex weights of
+    the degree-2 coefficients of each ``q_k - ell``, ``r(v_i)`` and
+    ``2 r(m_ij) - (r(v_i) + r(v_j)) / 2``); it vanishes at the corners.
+    """
+    pairs_ = ((0, 1), (0, 2), (1, 2))
+    mids = np.stack([(P[:, i] + P[:, j]) / 2 for i, j in pairs_], axis=1)  # (n, 3, 2)
+    pts = np.concatenate([P, mids], axis=1)  # (n, 6, 2)
+    ell = np.concatenate(
+        [Ht, np.stack([(Ht[:, i] + Ht[:, j]) / 2 for i, j in pairs_], axis=1)], axis=1
+    )
+    vert, edge = [], []  # per configuration: r at the corners (n, 3), c_ij (n, 3) by pairs_
+    for L, m in maps:
+        f = np.einsum("nij,npj->npi", L, pts) + m[:, None, :]
+        r = np.sum(f * f, axis=-1) - ell  # (n, 6)
+        vert.append(r[:, :3])
+        edge.append(
+            np.stack(
+                [2.0 * r[:, 3 + e] - (r[:, i] + r[:, j]) / 2 for e, (i, j) in enumerate(pairs_)],
+                axis=1,
+            )
+        )
+    coef = [vert[i][:, i] for i in range(3)]  # b_i^3
+    for e, (i, j) in enumerate(pairs_):
+        coef.append((2.0 * edge[i][:, e] + vert[j][:, i]) / 3.0)  # b_i^2 b_j
+        coef.append((2.0 * edge[j][:, e] + vert[i][:, j]) / 3.0)  # b_i b_j^2
+    coef.append((edge[0][:, 2] + edge[1][:, 1] + edge[2][:, 0]) / 3.0)  # b_0 b_1 b_2
+    return np.max(np.stack(coef), axis=0)
+
+
 def _final_polygons(b: _Final, d: float, side: str) -> tuple[IntArray, ObjectArray]:
     """The forbidden part of each kink cell: from outside (``side="outer"``) or inside."""
     n = len(b.variant)
@@ -807,44 +1017,126 @@ def _final_polygons(b: _Final, d: float, side: str) -> tuple[IntArray, ObjectArr
     return np.tile(b.variant, 2), np.concatenate(out)
 
 
+def _merged_rects(cells: IntArray, band_level: int) -> tuple[IntArray, ...]:
+    """Cells ``(variant, level, ix, iy)`` of one variant merged into fewer rectangles
+    covering the same set: four siblings into their parent (from the finest level up),
+    then each level's runs along x into one. Returns ``x0, y0, x1, y1`` in band-level
+    grid units."""
+    level = cells[:, 1].astype(np.int64)
+    ix, iy = cells[:, 2].astype(np.int64), cells[:, 3].astype(np.int64)
+    for lv in range(band_level, 0, -1):
+        at = level == lv
+        if not at.any():
+            continue
+        parent = (ix[at] // 2) * (2**31) + iy[at] // 2
+        uniq, inv, count = np.unique(parent, return_inverse=True, return_counts=True)
+        full = count[inv.reshape(-1)] == 4
+        if not full.any():
+            continue
+        whole = uniq[count == 4]
+        drop = np.flatnonzero(at)[full]
+        keep = np.ones(len(level), bool)
+        keep[drop] = False
+        level = np.concatenate([level[keep], np.full(len(whole), lv - 1)])
+        ix = np.concatenate([ix[keep], whole // (2**31)])
+        iy = np.concatenate([iy[keep], whole % (2**31)])
+    # Runs along x of one level and row: sort by (level, iy, ix); a run breaks where the
+    # next cell is not the right neighbour.
+    order = np.lexsort((ix, iy, level))
+    level, ix, iy = level[order], ix[order], iy[order]
+    new = np.ones(len(level), bool)
+    new[1:] = (level[1:] != level[:-1]) | (iy[1:] != iy[:-1]) | (ix[1:] != ix[:-1] + 1)
+    first = np.flatnonzero(new)
+    last = np.concatenate([first[1:], [len(level)]]) - 1
+    m = 2 ** (band_level - level[first])
+    return ix[first] * m, iy[first] * m, (ix[last] + 1) * m, (iy[first] + 1) * m
+
+
 def _grid_boxes(
-    cells: IntArray, band_level: int, origin: tuple[float, float], hb: float
+    cells: IntArray, band: IntArray, band_level: int, origin: tuple[float, float], hb: float
 ) -> ObjectArray:
-    """Cells ``(variant, level, ix, iy)`` as polygons with a vertex at every band-level grid
-    point of their edges, so that they match the band's pieces exactly."""
+    """Cells ``(variant, level, ix, iy)``, merged (:func:`_merged_rects`), as polygons that
+    match each other and the band's pieces exactly (a coverage): each edge has a vertex at
+    every corner of these rectangles and of the band cells ``(variant, ix, iy)`` (level
+    ``band_level``) that lies on it.
+
+    The band's pieces have no other vertex on a cell's edge: their edge crossings are
+    never on an edge shared with one of these cells (:mod:`hexdesign.constraints.interference`).
+    """
     if len(cells) == 0:
         return np.zeros(0, dtype=object)
-    m = (2 ** (band_level - cells[:, 1])).astype(np.int64)
-    i0 = cells[:, 2].astype(np.int64) * m
-    j0 = cells[:, 3].astype(np.int64) * m
-    counts = 4 * m
-    idx = np.repeat(np.arange(len(cells)), counts)
-    start = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    k = np.arange(int(counts.sum())) - np.repeat(start, counts)
-    mm = m[idx]
-    side = k // mm
-    t = k % mm
-    ix = i0[idx] + np.select([side == 0, side == 1, side == 2], [t, mm, mm - t], 0)
-    iy = j0[idx] + np.select([side == 0, side == 1, side == 2], [0, t, mm], mm - t)
-    xy = np.stack([origin[0] + ix * hb, origin[1] + iy * hb], axis=1)
-    return np.asarray(shapely.polygons(shapely.linearrings(xy, indices=idx)), dtype=object)
+    x0, y0, x1, y1 = _merged_rects(cells, band_level)
+    n = len(x0)
+    bx, by = band[:, 1].astype(np.int64), band[:, 2].astype(np.int64)
+    # Every corner, in band-level grid units, keyed row-wise and column-wise.
+    px = np.concatenate([x0, x1, x1, x0, bx, bx + 1, bx + 1, bx])
+    py = np.concatenate([y0, y0, y1, y1, by, by, by + 1, by + 1])
+    big = int(max(px.max(), py.max())) + 2
+    rows = np.unique(py * big + px)  # sorted by (y, x)
+    cols = np.unique(px * big + py)  # sorted by (x, y)
+    # Per side (counter-clockwise from the lower left corner): the fixed coordinate, the
+    # run's ends, the key array searched and whether the ring runs backwards along it.
+    sides = (
+        (rows, y0, x0, x1, False),  # bottom, x ascending
+        (cols, x1, y0, y1, False),  # right, y ascending
+        (rows, y1, x0, x1, True),  # top, x descending
+        (cols, x0, y0, y1, True),  # left, y descending
+    )
+    box, side_of, pos, keys = [], [], [], []
+    for s_idx, (arr, fixed, lo, hi, backwards) in enumerate(sides):
+        first = np.searchsorted(arr, fixed * big + lo, side="right")
+        stop = np.searchsorted(arr, fixed * big + hi, side="left")
+        count = stop - first
+        b = np.repeat(np.arange(n), count)
+        k = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
+        at = np.where(backwards, stop[b] - 1 - k, first[b] + k) if len(b) else k
+        box += [np.arange(n), b]
+        side_of += [np.full(n + len(b), s_idx)]
+        pos += [np.full(n, -1), k]
+        corner = (
+            [x0, y0] if s_idx == 0 else [x1, y0] if s_idx == 1 else
+            [x1, y1] if s_idx == 2 else [x0, y1]
+        )  # fmt: skip
+        run = arr[at]
+        along = run % big
+        keys += [
+            np.stack(corner, axis=1),
+            np.stack([along, fixed[b]] if arr is rows else [fixed[b], along], axis=1),
+        ]
+    B, S, K = np.concatenate(box), np.concatenate(side_of), np.concatenate(pos)
+    order = np.lexsort((K, S, B))
+    ij = np.concatenate(keys)[order]
+    xy = np.stack([origin[0] + ij[:, 0] * hb, origin[1] + ij[:, 1] * hb], axis=1)
+    return np.asarray(shapely.polygons(shapely.linearrings(xy, indices=B[order])), dtype=object)
 
 
 def _band_pieces(
     band: IntArray, values: FloatArray, inclusive: bool, origin: tuple[float, float], hb: float
 ) -> tuple[IntArray, ObjectArray]:
     """Marching triangles: where the linear interpolant of ``values`` (n, 4) at the band
-    cells' corners is negative (``<= 0`` if ``inclusive``), two triangles a cell.
+    cells' corners is negative (``<= 0`` if ``inclusive``), two triangles a cell (one
+    square where all four corners are inside, nothing where none is).
 
     Edge crossings are computed from the edge's ends in a fixed order, so neighbouring
     pieces share their vertices exactly.
     """
+    inside4 = values <= 0.0 if inclusive else values < 0.0
+    full = inside4.all(axis=1)
+    fx, fy = origin[0] + band[full, 1] * hb, origin[1] + band[full, 2] * hb
+    squares = np.asarray(
+        shapely.box(
+            fx, fy, origin[0] + (band[full, 1] + 1) * hb, origin[1] + (band[full, 2] + 1) * hb
+        ),
+        dtype=object,
+    ).reshape(-1)
+    polys, owners = [squares], [band[full, 0]]
+    part = ~full & inside4.any(axis=1)
+    band, values = band[part], values[part]
     n = len(band)
     if n == 0:
-        return np.zeros(0, np.intp), np.zeros(0, dtype=object)
+        return np.concatenate(owners), np.concatenate(polys)
     ci = band[:, 1, None] + _CORNERS[None, :, 0]
     cj = band[:, 2, None] + _CORNERS[None, :, 1]
-    polys, owners = [], []
     for tri in _TRIANGLES:
         Ii = ci[:, list(tri)]
         Jj = cj[:, list(tri)]
@@ -941,65 +1233,124 @@ def thick_regions(
             "shorten or split the trajectories, or split the problem"
         )
     a = base_directions(ctx.problem)
-    data = _ThickData(
-        a[var.i], a[var.j], seg.platform[:, var.i].swapaxes(0, 1), seg.platform[:, var.j].swapaxes(0, 1),
-        seg.start, seg.step, var,
-    )  # fmt: skip
+    pi, pj = seg.platform[:, var.i].swapaxes(0, 1), seg.platform[:, var.j].swapaxes(0, 1)
+    var = replace(var, kappa=_spectral_kappa(a[var.i], a[var.j], pi, pj, var))
+    data = _ThickData(a[var.i], a[var.j], pi, pj, seg.start, seg.step, var)
     segs = np.arange(len(seg.start)) if segs is None else segs
     tau = clearance_tolerance(ctx.eps, ctx.window)
-    leaves = _quadtree(data, d, ctx.window, tau, segs)
+    done = _variant_leaves(data, d, ctx.window, tau, segs)
+    # "plain" is the conservative side: undecided designs count as interfering.
+    conservative = ctx.forbidden_bound != "inner"
+    if conservative not in done.forbidden:
+        done.forbidden[conservative] = [
+            _variant_forbidden(lv, float(var.kappa[v]), d, ctx, conservative)
+            for v, lv in enumerate(done.leaves)
+        ]
+    scale = overlay.scale_of(ctx.window)
+    for v, geom in enumerate(done.forbidden[conservative]):
+        k = int(var.pair[v])
+        out[k] = overlay.union_all([out[k], geom], scale=scale) if not out[k].is_empty else geom
+    return out, max(lv.error for lv in done.leaves)
+
+
+@dataclass
+class _Computed:
+    """The quadtree of each variant, and the forbidden sets drawn from them so far (by
+    side: ``True`` from outside, ``False`` from inside)."""
+
+    leaves: list[_Leaves]
+    forbidden: dict[bool, list[shapely.Geometry]] = field(default_factory=dict)
+
+
+#: The quadtrees of the last few calls of :func:`_variant_leaves`, by the digest of their
+#: inputs: ``region --bounds`` asks for the same ones three times (plain, inner, outer),
+#: which differ only in the polygons drawn from them.
+_LEAVES_CACHE: OrderedDict[str, _Computed] = OrderedDict()
+_LEAVES_CACHE_SIZE = 2
+_LEAVES_LOCK = threading.Lock()  # the explorer's server may call from several threads
+
+
+def clear_cache() -> None:
+    """Forget the quadtrees and forbidden sets kept from earlier calls (a benchmark times
+    each call from scratch)."""
+    with _LEAVES_LOCK:
+        _LEAVES_CACHE.clear()
+
+
+def _variant_leaves(
+    data: _ThickData,
+    d: float,
+    window: tuple[float, float, float, float],
+    tau: float,
+    segs: IntArray,
+) -> _Computed:
+    """:func:`_quadtree` of each variant on its own (its own band level; the working
+    memory of one variant at a time), remembered with the forbidden sets drawn from them
+    for the next calls with the same inputs."""
+    key = data.digest(d, tuple(window), tau, segs.tolist())
+    with _LEAVES_LOCK:
+        if key in _LEAVES_CACHE:
+            _LEAVES_CACHE.move_to_end(key)
+            return _LEAVES_CACHE[key]
+    leaves = [_quadtree(data.only(v), d, window, tau, segs) for v in range(len(data.var.pair))]
+    done = _Computed(leaves)
+    with _LEAVES_LOCK:
+        _LEAVES_CACHE[key] = done
+        while len(_LEAVES_CACHE) > _LEAVES_CACHE_SIZE:
+            _LEAVES_CACHE.popitem(last=False)
+    return done
+
+
+def _variant_forbidden(
+    leaves: _Leaves, kappa: float, d: float, ctx: Context, conservative: bool
+) -> shapely.Geometry:
+    """The forbidden set of one variant from its quadtree (variant index 0 in ``leaves``):
+    from outside when ``conservative``, else from inside; clipped to the window."""
     xmin, ymin, xmax, ymax = ctx.window
     h0 = max(xmax - xmin, ymax - ymin) / FIRST_CELLS
     hb = h0 / 2**leaves.band_level
     origin = (xmin, ymin)
     d2 = d * d
-    # "plain" is the conservative side: undecided designs count as interfering.
-    conservative = ctx.forbidden_bound != "inner"
-    bv = leaves.band[:, 0]
     if conservative:
         boxes = leaves.forbidden
-        values = leaves.band_values - 0.5 * var.kappa[bv, None] * hb * hb - d2
-        pv, pieces = _band_pieces(leaves.band, values, False, origin, hb)
-        fv, fpolys = _final_polygons(leaves.kink_final, d, "outer")
+        values = leaves.band_values - 0.5 * kappa * hb * hb - d2
+        _, pieces = _band_pieces(leaves.band, values, False, origin, hb)
+        _, fpolys = _final_polygons(leaves.kink_final, d, "outer")
     else:
         boxes = leaves.allowed
-        values = d2 - (leaves.band_values + leaves.band_error[bv, None])
-        pv, pieces = _band_pieces(leaves.band, values, True, origin, hb)
-        fv, fpolys = _final_polygons(leaves.kink_final, d, "inner")
-    box_polys = _grid_boxes(boxes, leaves.band_level, origin, hb)
-    kfv, kfr = leaves.kink_forbidden
+        values = d2 - (leaves.band_values + leaves.band_error[0])
+        _, pieces = _band_pieces(leaves.band, values, True, origin, hb)
+        _, fpolys = _final_polygons(leaves.kink_final, d, "inner")
+    box_polys = _grid_boxes(boxes, leaves.band, leaves.band_level, origin, hb)
+    _, kfr = leaves.kink_forbidden
     kink_boxes = np.asarray(shapely.box(*kfr.T), dtype=object).reshape(-1)
     win = ctx.window_polygon
     # The unions are hexdesign.overlay's: floating, checked, snap-rounded on a failure.
     scale = overlay.scale_of(ctx.window)
-    for v in range(len(var.pair)):
-        cover = np.concatenate([box_polys[boxes[:, 0] == v], pieces[pv == v]])
-        cover = cover[~shapely.is_empty(cover)]
-        main = shapely.coverage_union_all(cover) if len(cover) else EMPTY
-        extra = np.concatenate([kink_boxes[kfv == v], fpolys[fv == v]])
-        extra = extra[~shapely.is_empty(extra)]
-        if conservative:
-            geom = overlay.union_all([main, *extra], scale=scale) if len(extra) else main
-        else:
-            kinks = leaves.kink[leaves.kink[:, 0] == v]
-            rects = np.stack(
-                [
-                    xmin + kinks[:, 1] * hb,
-                    ymin + kinks[:, 2] * hb,
-                    xmin + (kinks[:, 1] + 1) * hb,
-                    ymin + (kinks[:, 2] + 1) * hb,
-                ],
-                axis=1,
-            )
-            kink_area = (
-                overlay.union_all(np.atleast_1d(shapely.box(*rects.T)), scale=scale)
-                if len(rects)
-                else EMPTY
-            )
-            geom = shapely.difference(shapely.difference(win, main), kink_area)
-            if len(extra):
-                geom = overlay.union_all([geom, *extra], scale=scale)
-        geom = polygonal(shapely.intersection(geom, win))
-        k = int(var.pair[v])
-        out[k] = overlay.union_all([out[k], geom], scale=scale) if not out[k].is_empty else geom
-    return out, leaves.error
+    cover = np.concatenate([box_polys, pieces])
+    cover = cover[~shapely.is_empty(cover)]
+    main = shapely.coverage_union_all(cover) if len(cover) else EMPTY
+    extra = np.concatenate([kink_boxes, fpolys])
+    extra = extra[~shapely.is_empty(extra)]
+    if conservative:
+        geom = overlay.union_all([main, *extra], scale=scale) if len(extra) else main
+    else:
+        kinks = leaves.kink
+        rects = np.stack(
+            [
+                xmin + kinks[:, 1] * hb,
+                ymin + kinks[:, 2] * hb,
+                xmin + (kinks[:, 1] + 1) * hb,
+                ymin + (kinks[:, 2] + 1) * hb,
+            ],
+            axis=1,
+        )
+        kink_area = (
+            overlay.union_all(np.atleast_1d(shapely.box(*rects.T)), scale=scale)
+            if len(rects)
+            else EMPTY
+        )
+        geom = shapely.difference(shapely.difference(win, main), kink_area)
+        if len(extra):
+            geom = overlay.union_all([geom, *extra], scale=scale)
+    return polygonal(shapely.intersection(geom, win))
