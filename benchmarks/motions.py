@@ -6,7 +6,10 @@ about all three axes (pivot: the driver's head, 1 m above the platform) with
 +-0.1 m of heave.
 
 * **region**: ``allowable_region(bound="inner")`` at ``tolerance=1e-4`` (both bounds
-  are computed inside; the gap between them is printed, relative to the window).
+  are computed inside; the gap between them is printed, relative to the window),
+  with the default node budget ``hexdesign.motions.MAX_NODES``.
+* **the (time, gap) curve**: the same at other node budgets (CPU seconds: other
+  work on the machine does not count), for the refinement's cost of precision.
 * **check**: ``check_design`` of one design of the inner region (median of runs).
 * **sampled brute force of equal guarantee**: a sampled check certifies a margin
   only through a Lipschitz bound: poses spaced ``delta`` apart leave
@@ -67,14 +70,35 @@ def main() -> None:
     from hexdesign.check import check_design
     from hexdesign.check.motions import TOLERANCE
 
+    import os
+
+    from hexdesign.motions import build
+    from hexdesign.regions import _cached_turning
+
     problem = hexdesign.example_problem("motion-base")
     tolerance = 1e-4
+    print(f"load average {os.getloadavg()[0]:.2f}")
+    print("motion base, +-12 deg on 3 axes, heave +-0.1 m, 6 legs, lengths and cones")
+    budget = build.MAX_NODES
+    for nodes in (500, 1000, budget, 4000):
+        build.MAX_NODES = nodes
+        _cached_turning.cache_clear()
+        c = time.process_time()
+        r = hexdesign.allowable_region(problem, tolerance=tolerance, bound="inner")
+        cpu = time.process_time() - c
+        print(
+            f"  budget {nodes:5d} nodes: {cpu:.2f} s CPU, gap {r.gap / r.window.size:.2e} of the window"
+        )
+    build.MAX_NODES = budget
+    _cached_turning.cache_clear()
     t = time.perf_counter()
     inner = hexdesign.allowable_region(problem, tolerance=tolerance, bound="inner")
     t_region = time.perf_counter() - t
     size = inner.window.size
-    print("motion base, +-12 deg on 3 axes, heave +-0.1 m, 6 legs, lengths and cones")
-    print(f"region (inner, tolerance {tolerance:g}): {t_region:.2f} s (one run; target 2 s)")
+    print(
+        f"region (inner, tolerance {tolerance:g}, budget {budget} nodes): {t_region:.2f} s "
+        "(one run, wall; target 2 s)"
+    )
     print(
         f"  window size {size:.4g} m, gap inner/outer {inner.gap:.3g} m = {inner.gap / size:.2e} of the window"
     )

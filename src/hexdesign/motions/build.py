@@ -2,26 +2,32 @@
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import shapely
+from numpy.typing import NDArray
 
 from hexdesign.constraints import KindRegion
 from hexdesign.geometry import StackedGeometry
 from hexdesign.model.errors import ProblemError
 from hexdesign.model.problem import Problem
-from hexdesign.motions.poses import Grid, Motion, cells_for, grid, turning_motions
+from hexdesign.motions.poses import Cells, Grid, grid, refined_grid, turning_motions
+from hexdesign.motions.refine import binding_cells
 from hexdesign.motions.sets import joint_region, length_region, pose_geometry
 from hexdesign.sets import overlay
+from hexdesign.sets.planar import EMPTY, Bound
 
-__all__ = ["MAX_NODES", "TurningKinds", "band_width", "sample_geometry", "turning_kinds"]
+__all__ = ["MAX_NODES", "START", "TurningKinds", "band_width", "sample_geometry", "turning_kinds"]
 
-#: Largest number of sample rotations per motion (a workspace, a reorienting segment).
-MAX_NODES = 1500
+#: Largest number of sample rotations, over all turning motions, refinement may reach.
+MAX_NODES = 2000
+
+#: Level-0 cells along each motion's widest parameter.
+START = 2
 
 Window = tuple[float, float, float, float]
+FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
@@ -51,36 +57,39 @@ def _joints_apply(problem: Problem) -> bool:
     return any(leg.base_joint or leg.platform_joint for leg in problem.legs)
 
 
-def _resolution(problem: Problem, motion: Motion, eps: float, dmax: tuple[float, float]) -> int:
-    """Cells along the widest parameter so that every margin is about ``eps`` (length unit).
-
-    The margins scale as ``1 / n^2``: read them at ``n = 1`` and solve.
-    """
-    g1 = grid(problem, motion, 1, dmax)
-    if max(g1.cells, default=0) == 0:
-        return 1
-    rho = np.array([max(leg.rho_min, leg.rho_max * 1e-3) for leg in problem.legs])
-    worst = max(g1.e_base, float(np.max(g1.e_min / (2.0 * rho))))
+def _kinds(
+    problem: Problem, grids: dict[str, list[Grid]], window: Window, eps: float, bound: Bound
+) -> dict[str, KindRegion]:
+    out = {"length": length_region(problem, grids["length"], window, eps, bound)}
     if _joints_apply(problem):
-        worst = max(worst, g1.e_platform)
-    n = max(1, math.ceil(math.sqrt(worst / eps)))
-    # Stay within MAX_NODES sample rotations.
-    while n > 1 and _count(cells_for(motion, n)) > MAX_NODES:
-        n = max(1, int(n / 1.25))
-    return n
+        out["joints"] = joint_region(problem, grids["joints"], window, eps, bound)
+    return out
 
 
-def _count(cells: tuple[int, ...]) -> int:
-    return math.prod(c + 1 for c in cells)
+def _leg_sets(kinds: dict[str, KindRegion], n_legs: int, scale: float) -> list[shapely.Geometry]:
+    return [
+        overlay.intersection_all([k.legs[i] for k in kinds.values()], scale=scale)
+        for i in range(n_legs)
+    ]
 
 
 def turning_kinds(
-    problem: Problem, window: Window, eps: float, *, resolution: int | None = None
+    problem: Problem,
+    window: Window,
+    eps: float,
+    *,
+    resolution: int | None = None,
+    max_nodes: int | None = None,
 ) -> TurningKinds:
     """Inner and outer regions of each kind over every turning motion of ``problem``.
 
-    ``eps`` is the polygons' error bound and the margins' target (length unit);
-    ``resolution``, if given, sets the cells along each motion's widest parameter.
+    ``eps`` is the polygons' error bound and the margins' target (length unit).
+    The cells start at :data:`START` along each motion's widest parameter and the
+    ones that bind the inner region are split (:func:`~hexdesign.motions.refine.binding_cells`)
+    until every binding cell's margin is at most ``eps / 2``, or the motions have
+    ``max_nodes`` sample rotations in all (None: :data:`MAX_NODES`, read at each
+    call). ``resolution``, if given, is a uniform grid of that many cells along
+    each motion's widest parameter, not refined.
 
     Raises
     ------
@@ -94,19 +103,88 @@ def turning_kinds(
             " trajectories",
             source=problem.source,
         )
-    dmax = (max(abs(window[0]), abs(window[2])), max(abs(window[1]), abs(window[3])))
-    grids = []
-    for motion in turning_motions(problem):
-        n = resolution if resolution is not None else _resolution(problem, motion, eps, dmax)
-        grids.append(grid(problem, motion, n, dmax))
-    inner: dict[str, KindRegion] = {}
-    outer: dict[str, KindRegion] = {}
-    inner["length"] = length_region(problem, grids, window, eps, "inner")
-    outer["length"] = length_region(problem, grids, window, eps, "outer")
-    if _joints_apply(problem):
-        inner["joints"] = joint_region(problem, grids, window, eps, "inner")
-        outer["joints"] = joint_region(problem, grids, window, eps, "outer")
-    return TurningKinds(inner, outer, tuple(grids))
+    start = resolution if resolution is not None else START
+    cells = [Cells.uniform(m, start) for m in turning_motions(problem)]
+    scale = overlay.scale_of(window)
+    target = 0.5 * eps
+    # Every allowed design lies in the outer sets of the first cells: the margins need
+    # only hold over their boxes, and the inner sets are clipped to them.
+    first = [refined_grid(problem, c, np.zeros(2)) for c in cells]
+    outer = _kinds(problem, {"length": first, "joints": first}, window, eps, "outer")
+    boxes = {name: _design_boxes(kind) for name, kind in outer.items()}
+    dmax = {name: np.abs(box).reshape(-1, 2, 2).max(axis=1) for name, box in boxes.items()}
+    dmax.setdefault("joints", dmax["length"])
+    last = resolution is not None
+    while True:
+        grids = {name: [refined_grid(problem, c, d) for c in cells] for name, d in dmax.items()}
+        inner = _clipped(_kinds(problem, grids, window, eps, "inner"), boxes, scale)
+        if last:
+            break
+        legs = _leg_sets(inner, len(problem.legs), scale)
+        marks = [
+            binding_cells(problem, g, h, legs, target)
+            for g, h in zip(grids["length"], grids["joints"], strict=True)
+        ]
+        if not any(m.any() for m in marks):
+            break
+        room = (MAX_NODES if max_nodes is None else max_nodes) - sum(
+            len(g.rotations) for g in grids["length"]
+        )
+        kept = _within(cells, marks, room)
+        if not any(m.any() for m in kept):
+            break
+        # The budget cut the marks: this split is the last one.
+        last = sum(int(m.sum()) for m in kept) < sum(int(m.sum()) for m in marks)
+        cells = [c.split(m) for c, m in zip(cells, kept, strict=True)]
+    outer = _kinds(problem, grids, window, eps, "outer")
+    return TurningKinds(inner, outer, tuple(grids["length"]))
+
+
+def _design_boxes(kind: KindRegion) -> FloatArray:
+    """Per leg, the bounds of its set, (n_legs, 4); NaN when it is empty."""
+    return np.array(
+        [(np.nan,) * 4 if geom.is_empty else shapely.bounds(geom) for geom in kind.legs], float
+    )
+
+
+def _clipped(
+    kinds: dict[str, KindRegion], boxes: dict[str, FloatArray], scale: float
+) -> dict[str, KindRegion]:
+    """The kinds' leg sets within each leg's box (empty where the box is)."""
+    out = {}
+    for name, kind in kinds.items():
+        legs = tuple(
+            EMPTY
+            if np.isnan(box[0])
+            else overlay.intersection(geom, shapely.box(*box), scale=scale)
+            for geom, box in zip(kind.legs, boxes[name], strict=True)
+        )
+        out[name] = replace(kind, legs=legs)
+    return out
+
+
+def _within(
+    cells: list[Cells], marks: list[NDArray[np.bool_]], room: int
+) -> list[NDArray[np.bool_]]:
+    """The marked leaves, coarsest first, that add at most ``room`` new corners.
+
+    A split adds at most ``3^d - 2^d`` corners (``d`` parameters of positive width).
+    """
+    rows = [
+        (int(c.level[j]), k, int(j))
+        for k, (c, m) in enumerate(zip(cells, marks, strict=True))
+        for j in np.flatnonzero(m)
+    ]
+    rows.sort()
+    out = [np.zeros_like(m) for m in marks]
+    for _, k, j in rows:
+        d = int(cells[k].active.sum())
+        cost = 3**d - 2**d
+        if cost > room:
+            break
+        room -= cost
+        out[k][j] = True
+    return out
 
 
 def band_width(outer: shapely.Geometry, inner: shapely.Geometry, *, scale: float) -> float:

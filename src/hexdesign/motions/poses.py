@@ -29,7 +29,7 @@ See ``docs/method.md``, "Motions that turn".
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -38,17 +38,27 @@ from hexdesign.geometry import matrix_from_euler, platform_directions
 from hexdesign.model.problem import Problem, Trajectory, Workspace
 
 __all__ = [
+    "DEPTH",
+    "SPAN",
+    "Cells",
     "Grid",
     "Motion",
     "cells_for",
     "constant_part",
     "grid",
+    "refined_grid",
     "sample_problem",
     "turning_motions",
     "workspace_rotations",
 ]
 
 FloatArray = NDArray[np.float64]
+
+#: Deepest level of a cell (a level-0 cell split ``DEPTH`` times along each parameter).
+DEPTH = 24
+
+#: Lattice steps per level-0 cell.
+SPAN = 1 << DEPTH
 
 
 @dataclass(frozen=True)
@@ -145,7 +155,7 @@ def workspace_rotations(workspace: Workspace, euler: str, angles: FloatArray) ->
 
 @dataclass(frozen=True)
 class Grid:
-    """The sample poses of one motion at one resolution, and their margins.
+    """The sample poses of one motion (the corners of its cells), and their margins.
 
     Attributes
     ----------
@@ -157,24 +167,58 @@ class Grid:
         Platform centre of each node at zero translation, base frame.
     box : (2, 3)
         The translation box (lo, hi), base frame; zero for a segment.
-    cells
-        Cells per parameter.
-    e_base
-        Margin for a 1-Lipschitz convex function of the leg vector (length unit).
-    e_platform
-        The same for the leg vector in the platform frame.
-    e_min : (n_legs,)
-        Margin on the squared distance of the minimal length (squared length unit).
+    level : (n,) int
+        The level of the coarsest cell each node is a corner of (its margins').
+    unit_base, unit_platform, unit_min : (n_legs,)
+        Per leg, the margins of a level-0 cell (see :attr:`e_base`); a cell of
+        level ``l`` has ``4^-l`` of them.
+    leaves
+        The cells.
+    leaf_nodes : (m, 2^d) int
+        The nodes at each leaf's corners (rows of ``rotations``).
     """
 
     motion: Motion
     rotations: FloatArray
     centres: FloatArray
     box: FloatArray
-    cells: tuple[int, ...]
-    e_base: float
-    e_platform: float
-    e_min: FloatArray
+    level: NDArray[np.int64]
+    unit_base: FloatArray
+    unit_platform: FloatArray
+    unit_min: FloatArray
+    leaves: Cells
+    leaf_nodes: NDArray[np.intp]
+
+    @property
+    def cells(self) -> tuple[int, ...]:
+        """Level-0 cells per parameter."""
+        return self.leaves.base
+
+    @property
+    def e_base(self) -> FloatArray:
+        """Per node and leg, the margin of a 1-Lipschitz convex function of the leg
+        vector (length), (n, n_legs)."""
+        return self.unit_base[None, :] * 0.25 ** self.level[:, None]
+
+    @property
+    def e_platform(self) -> FloatArray:
+        """Per node and leg, the same for the leg vector in the platform frame."""
+        return self.unit_platform[None, :] * 0.25 ** self.level[:, None]
+
+    @property
+    def e_min(self) -> FloatArray:
+        """Per node and leg, the margin on the minimal length's squared distance, (n, n_legs)."""
+        return self.unit_min[None, :] * 0.25 ** self.level[:, None]
+
+    def subset(self, rows: NDArray[np.intp]) -> Grid:
+        """The nodes ``rows`` alone (as poses: without the leaves)."""
+        return replace(
+            self,
+            rotations=self.rotations[rows],
+            centres=self.centres[rows],
+            level=self.level[rows],
+            leaf_nodes=np.zeros((0, self.leaf_nodes.shape[1]), np.intp),
+        )
 
     @property
     def corners(self) -> FloatArray:
@@ -208,81 +252,205 @@ def cells_for(motion: Motion, n: int) -> tuple[int, ...]:
     return tuple(math.ceil(n * w / top) if w > 0 else 0 for w in widths)
 
 
+@dataclass(frozen=True)
+class Cells:
+    """The leaves of a tree of cells over a motion's parameter box.
+
+    Level 0 is a uniform grid of ``base[k]`` cells along parameter ``k`` (0 for a
+    parameter of zero width); a cell of level ``l`` is ``2^-l`` of a level-0 cell
+    along every parameter of positive width, and splits into ``2^d`` children
+    (``d`` such parameters). Corners are integer points of the finest lattice,
+    ``2^DEPTH`` steps per level-0 cell, so that cells share their corners exactly.
+
+    Attributes
+    ----------
+    motion
+        The motion.
+    base
+        Level-0 cells per parameter.
+    lo : (m, n_params) int
+        Each leaf's lower corner, lattice units.
+    level : (m,) int
+        Each leaf's level.
+    """
+
+    motion: Motion
+    base: tuple[int, ...]
+    lo: NDArray[np.int64]
+    level: NDArray[np.int64]
+
+    @classmethod
+    def uniform(cls, motion: Motion, n: int) -> Cells:
+        """The level-0 cells of a resolution ``n`` (:func:`cells_for`)."""
+        if motion.workspace is None:
+            base: tuple[int, ...] = (max(n, 1),)
+        else:
+            base = cells_for(motion, n)
+        axes = [np.arange(max(c, 1), dtype=np.int64) * SPAN for c in base]
+        mesh = np.meshgrid(*axes, indexing="ij")
+        lo = np.stack([m.reshape(-1) for m in mesh], axis=-1)
+        return cls(motion, base, lo, np.zeros(len(lo), np.int64))
+
+    @property
+    def active(self) -> NDArray[np.bool_]:
+        """The parameters of positive width (the ones cells split along)."""
+        return np.array([c > 0 for c in self.base])
+
+    def offsets(self) -> NDArray[np.int64]:
+        """The corners of a cell of size 1 along the active parameters, (2^d, n_params)."""
+        act = self.active
+        axes = [np.array([0, 1]) if a else np.array([0]) for a in act]
+        mesh = np.meshgrid(*axes, indexing="ij")
+        return np.stack([m.reshape(-1) for m in mesh], axis=-1).astype(np.int64)
+
+    def size(self) -> NDArray[np.int64]:
+        """Each leaf's side, lattice units, (m,)."""
+        return np.int64(SPAN) >> self.level
+
+    def corners(self) -> NDArray[np.int64]:
+        """Each leaf's corners, lattice units, (m, 2^d, n_params)."""
+        return self.lo[:, None, :] + self.size()[:, None, None] * self.offsets()[None]
+
+    def split(self, mask: NDArray[np.bool_]) -> Cells:
+        """The leaves with those of ``mask`` split into their ``2^d`` children.
+
+        Leaves at level :data:`DEPTH` stay whole.
+        """
+        mask = mask & (self.level < DEPTH)
+        keep = ~mask
+        half = self.size()[mask] // 2
+        kids = self.lo[mask][:, None, :] + half[:, None, None] * self.offsets()[None]
+        n_kids = kids.shape[1]
+        lo = np.concatenate([self.lo[keep], kids.reshape(-1, self.lo.shape[1])])
+        level = np.concatenate([self.level[keep], np.repeat(self.level[mask] + 1, n_kids)])
+        return Cells(self.motion, self.base, lo, level)
+
+    def parameters(self, points: NDArray[np.int64]) -> FloatArray:
+        """Lattice points (n, n_params) as parameters: radians, or lambda in [0, 1]."""
+        motion = self.motion
+        frac = points / (np.maximum(np.array(self.base), 1) * float(SPAN))
+        if motion.workspace is None:
+            return np.asarray(frac, float)
+        ws = motion.workspace
+        lo = np.radians([r[0] for r in ws.rotation])
+        hi = np.radians([r[1] for r in ws.rotation])
+        return np.asarray(lo + frac * (hi - lo), float)
+
+
 def grid(
     problem: Problem,
     motion: Motion,
     n: int,
-    design_max: tuple[float, float],
+    design_max: tuple[float, float] | FloatArray,
 ) -> Grid:
-    """Sample ``motion`` with ``n`` cells along its widest parameter.
+    """Sample ``motion`` with ``n`` cells along its widest parameter (a uniform grid).
 
     ``design_max`` bounds ``|R1|`` and ``|r1|`` over the designs considered (the
-    window); the margins hold for every design within it.
+    window), for all legs or per leg (n_legs, 2); the margins hold for every design
+    within it.
     """
-    R1max, r1max = design_max
-    cells = cells_for(motion, n)
-    rho_max = np.array([leg.rho_max for leg in problem.legs], float)
-    if motion.workspace is not None:
-        return _workspace_grid(problem, motion, cells, R1max, r1max, rho_max)
-    return _segment_grid(problem, motion, cells[0], R1max, r1max, rho_max)
+    return refined_grid(problem, Cells.uniform(motion, n), design_max)
 
 
-def _workspace_grid(
-    problem: Problem,
-    motion: Motion,
-    cells: tuple[int, ...],
-    R1max: float,
-    r1max: float,
-    rho_max: FloatArray,
+def refined_grid(
+    problem: Problem, cells: Cells, design_max: tuple[float, float] | FloatArray
 ) -> Grid:
-    ws = motion.workspace
-    assert ws is not None
-    lo = np.radians([r[0] for r in ws.rotation])
-    hi = np.radians([r[1] for r in ws.rotation])
-    axes = [np.linspace(lo[k], hi[k], cells[k] + 1) for k in range(3)]
-    mesh = np.meshgrid(*axes, indexing="ij")
-    angles = np.stack([m.reshape(-1) for m in mesh], axis=-1)
+    """The sample poses of the leaves ``cells`` (their corners), with their margins.
+
+    ``design_max`` as for :func:`grid`.
+    """
+    motion = cells.motion
+    corners = cells.corners()
+    flat = corners.reshape(-1, corners.shape[-1])
+    points, inverse = np.unique(flat, axis=0, return_inverse=True)
+    leaf_nodes = inverse.reshape(corners.shape[0], corners.shape[1])
+    # A node's margin is that of the coarsest leaf it is a corner of.
+    level = np.full(len(points), DEPTH + 1, np.int64)
+    np.minimum.at(level, leaf_nodes.reshape(-1), np.repeat(cells.level, leaf_nodes.shape[1]))
+    params = cells.parameters(points)
+    dmax = np.broadcast_to(np.asarray(design_max, float), (len(problem.legs), 2))
+    units = _unit_margins(problem, motion, cells.base, dmax)
+    if motion.workspace is not None:
+        rot, centres, box = _workspace_poses(problem, motion.workspace, params)
+    else:
+        rot, centres = _segment_poses(motion, params[:, 0])
+        box = np.zeros((2, 3))
+    return Grid(motion, rot, centres, box, level, *units, cells, leaf_nodes)
+
+
+def _workspace_poses(
+    problem: Problem, ws: Workspace, angles: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
     rot = workspace_rotations(ws, problem.euler, angles)
     nominal = matrix_from_euler(problem.euler, ws.orientation)
     q = np.asarray(ws.pivot, float)
     pivot = np.asarray(ws.centre, float) + nominal @ q
     centres = pivot[None, :] - rot @ q
     box = np.array([[t[0] for t in ws.translation], [t[1] for t in ws.translation]])
-    w = np.array([(hi[k] - lo[k]) / cells[k] if cells[k] else 0.0 for k in range(3)])
-    # z = b r1 - q: the platform-frame vector the rotation turns; its derivatives in each
-    # angle (and their derivatives) are at most |z| long.
-    b = platform_directions(problem)
-    z = np.max(np.linalg.norm(b[:, None, :] * np.array([-r1max, r1max])[None, :, None] - q, axis=2))
-    corners = np.stack(np.meshgrid(*box.T, indexing="ij"), axis=-1).reshape(-1, 3)
-    y = float(np.max(np.linalg.norm(pivot + corners, axis=1))) + R1max
-    s2 = float(np.sum(w**2)) / 8.0
-    e_min = s2 * (2.0 * z * z + 2.0 * rho_max * z)
-    return Grid(motion, rot, centres, box, cells, s2 * z, s2 * y, e_min)
+    return rot, centres, box
 
 
-def _segment_grid(
-    problem: Problem, motion: Motion, n: int, R1max: float, r1max: float, rho_max: FloatArray
-) -> Grid:
+def _segment_poses(motion: Motion, lam: FloatArray) -> tuple[FloatArray, FloatArray]:
     from scipy.spatial.transform import Rotation, Slerp
 
     assert motion.ends is not None and motion.rotations is not None
     p0, p1 = (np.asarray(e, float) for e in motion.ends)
-    r0, r1 = motion.rotations
-    n = max(n, 1)
-    lam = np.linspace(0.0, 1.0, n + 1)
-    slerp = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([r0, r1])))
-    rot = np.asarray(slerp(lam).as_matrix())
-    centres = p0[None, :] + lam[:, None] * (p1 - p0)[None, :]
-    phi = float(Rotation.from_matrix(r0.T @ r1).magnitude()) / n  # turn per cell
-    step = float(np.linalg.norm(p1 - p0)) / n  # displacement per cell
-    # v = C(s) + R(s) b r1 - a R1 on a cell, s in [0, 1]: |v'| <= step + phi r1, |v''| <= phi^2 r1.
-    v1 = step + phi * r1max
-    v2 = phi * phi * r1max
-    # y = -R^T (C - a R1) - b r1: |y''| <= phi^2 (|C| + R1) + 2 phi step.
-    cmax = float(max(np.linalg.norm(p0), np.linalg.norm(p1)))
-    y2 = phi * phi * (cmax + R1max) + 2.0 * phi * step
-    e_min = (2.0 * v1 * v1 + 2.0 * rho_max * v2) / 8.0
-    return Grid(motion, rot, centres, np.zeros((2, 3)), (n,), v2 / 8.0, y2 / 8.0, e_min)
+    slerp = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack(motion.rotations)))
+    rot = np.asarray(slerp(np.clip(lam, 0.0, 1.0)).as_matrix()).reshape(-1, 3, 3)
+    return rot, p0[None, :] + lam[:, None] * (p1 - p0)[None, :]
+
+
+def _unit_margins(
+    problem: Problem, motion: Motion, base: tuple[int, ...], design_max: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Per leg, the margins (base, platform, minimal length) of a level-0 cell.
+
+    ``design_max`` (n_legs, 2) bounds each leg's ``|R1|`` and ``|r1|``; see the module doc.
+    """
+    R1max, r1max = design_max[:, 0], design_max[:, 1]
+    b = platform_directions(problem)
+    if motion.workspace is None:
+        rho_max = np.array([leg.rho_max for leg in problem.legs], float)
+        from scipy.spatial.transform import Rotation
+
+        assert motion.ends is not None and motion.rotations is not None
+        p0, p1 = (np.asarray(e, float) for e in motion.ends)
+        r0, r1 = motion.rotations
+        n = base[0]
+        phi = float(Rotation.from_matrix(r0.T @ r1).magnitude()) / n  # turn per cell
+        step = float(np.linalg.norm(p1 - p0)) / n  # displacement per cell
+        # v = C(s) + R(s) b r1 - a R1 on a cell, s in [0, 1]: |v'| <= step + phi r1,
+        # |v''| <= phi^2 r1.
+        v1 = step + phi * r1max
+        v2 = phi * phi * r1max
+        # y = -R^T (C - a R1) - b r1: |y''| <= phi^2 |C - a R1| + 2 phi step (C on the
+        # segment, a horizontal: largest at an end).
+        cmax = np.maximum(_reach(p0, R1max), _reach(p1, R1max))
+        y2 = phi * phi * cmax + 2.0 * phi * step
+        return v2 / 8.0, y2 / 8.0, (2.0 * v1 * v1 + 2.0 * rho_max * v2) / 8.0
+    ws = motion.workspace
+    width = motion.widths
+    w = np.array([width[k] / base[k] if base[k] else 0.0 for k in range(3)])
+    nominal = matrix_from_euler(problem.euler, ws.orientation)
+    q = np.asarray(ws.pivot, float)
+    pivot = np.asarray(ws.centre, float) + nominal @ q
+    # z = b r1 - q: the platform-frame vector the rotation turns; its second derivative
+    # in each angle is at most |z| long (each factor of R turns about a unit axis).
+    ends = b[:, None, :] * (np.array([-1.0, 1.0])[None, :, None] * r1max[:, None, None])
+    z = np.linalg.norm(ends - q, axis=2).max(axis=1)
+    box = np.array([[t[0] for t in ws.translation], [t[1] for t in ws.translation]])
+    corners = np.stack(np.meshgrid(*box.T, indexing="ij"), axis=-1).reshape(-1, 3)
+    # y = -R^T (pivot + t - a R1) - z: second derivatives at most |pivot + t - a R1|.
+    y = np.max([_reach(pivot + t, R1max) for t in corners], axis=0)
+    s2 = float(np.sum(w**2)) / 8.0
+    # |v_0 + t|^2 = |pivot + t - a R1|^2 + |z|^2 + 2 (pivot + t - a R1) . R z for every
+    # translation t: second derivatives at most 2 y |z|.
+    return s2 * z, s2 * y, s2 * 2.0 * y * z
+
+
+def _reach(point: FloatArray, R1max: FloatArray) -> FloatArray:
+    """The largest ``|point - a R1|`` over horizontal unit ``a`` and ``|R1| <= R1max``."""
+    return np.asarray(np.hypot(np.hypot(point[0], point[1]) + R1max, point[2]), float)
 
 
 def sample_problem(problem: Problem, *, resolution: int = 4) -> Problem:

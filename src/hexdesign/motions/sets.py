@@ -114,10 +114,10 @@ def length_region(
     results: list[list[shapely.Geometry]] = [[] for _ in range(n_legs)]
     why = [""] * n_legs
     scale = overlay.scale_of(window)
-    for g in grids:
+    for g in _uniform_parts(grids, bound):
         if bound == "inner":
-            top = rho_max - g.e_base
-            low = np.sqrt(rho_min**2 + g.e_min)
+            top = rho_max - g.e_base[0]
+            low = np.sqrt(rho_min**2 + g.e_min[0])
         else:
             top, low = rho_max, rho_min
         dead = ~(top > low)
@@ -157,6 +157,15 @@ def length_region(
                 f"leg {i + 1}: no design keeps its length within limits over every turning motion"
             )
     return KindRegion("length", tuple(legs_out), tuple(why), window, "allowed")
+
+
+def _uniform_parts(grids: list[Grid], bound: Bound) -> list[Grid]:
+    """The grids' nodes in groups of equal margins (one group per level) for ``inner``."""
+    if bound != "inner":
+        return list(grids)
+    return [
+        g.subset(np.flatnonzero(g.level == level)) for g in grids for level in np.unique(g.level)
+    ]
 
 
 def _slabs(
@@ -223,22 +232,27 @@ def joint_region(
         M = _leg_matrices(problem, rot)[:, table.leg]  # (P, q, 3, 2)
         vec = table.base_vectors(rot)  # (P, q, 3)
         unit = vec / np.linalg.norm(vec, axis=-1, keepdims=True)
-        margin = np.where(table.joint == "platform", g.e_platform, g.e_base)
+        # Per (node, translation corner) and limit: the margin of the limit's frame.
+        platform = (table.joint == "platform")[None, :]
+        margin = np.where(
+            platform,
+            np.repeat(g.e_platform[:, table.leg], len(corners), axis=0),
+            np.repeat(g.e_base[:, table.leg], len(corners), axis=0),
+        )
         if bound != "inner":
             margin = np.zeros_like(margin)
         for q in range(len(table)):
             i = int(table.leg[q])
             if not table.is_cone[q]:
                 w = np.einsum("pij,pi->pj", M[:, q], unit[:, q])
-                level = -np.einsum("pi,pi->p", C, unit[:, q]) - margin[q]
+                level = -np.einsum("pi,pi->p", C, unit[:, q]) - margin[:, q]
                 lines[i].append(np.column_stack([w, level]))
                 continue
-            # G = cos h |v| - c . v is (1 + cos h)-Lipschitz; a cone whose apex moved by s
-            # along c has G <= -s (1 - cos h) on all of it.
-            cos_h = np.cos(np.radians(table.half_angle[q]))
-            shift = margin[q] * (1.0 + cos_h) / (1.0 - cos_h)
+            # The cone eroded by e (the points whose ball of radius e lies in it) is the
+            # cone whose apex moved by e / sin h along its axis (h <= 90 degrees).
+            shift = margin[:, q] / np.sin(np.radians(table.half_angle[q]))
             half = np.full(n_pts, table.half_angle[q])
-            cone_parts[i].append((unit[:, q], half, C - shift * unit[:, q], M[:, q]))
+            cone_parts[i].append((unit[:, q], half, C - shift[:, None] * unit[:, q], M[:, q]))
     legs, why = [], []
     for i in range(n_legs):
         faces = np.concatenate(lines[i]) if lines[i] else np.zeros((0, 3))
@@ -266,8 +280,9 @@ def _convex_cut(
     """The window cut by the half-planes ``w . x <= level`` (rows of ``faces``) and the cones.
 
     Every set is convex, so a set that holds every vertex of the current (convex)
-    polygon holds all of it: only the sets that some vertex leaves are cut with,
-    the worst first, until none is left.
+    polygon holds all of it, and every later (smaller) polygon: it is set aside for
+    good. Only the sets that some vertex leaves are cut with, the worst first,
+    until none is left.
     """
     strips = Strips.from_linear(faces[:, :2], np.full(len(faces), -np.inf), faces[:, 2])
     poly = shapely.box(*window)
@@ -279,8 +294,10 @@ def _convex_cut(
         verts = shapely.get_coordinates(poly.exterior)[:-1]
         pick_f = np.zeros(0, np.intp)
         if len(faces):
-            over = (verts @ strips.u.T - strips.hi[None, :]).max(axis=0)
-            over[used_f] = -np.inf
+            over = np.full(len(faces), -np.inf)
+            rows = np.flatnonzero(~used_f)
+            over[rows] = (verts @ strips.u[rows].T - strips.hi[None, rows]).max(axis=0)
+            used_f[rows[over[rows] <= slack]] = True  # holds on the polygon: for good
             pick_f = np.argsort(over)[::-1][:32]
             pick_f = pick_f[over[pick_f] > slack]
         pick_c = np.zeros(0, np.intp)
@@ -288,6 +305,7 @@ def _convex_cut(
             out = np.zeros(len(cones))
             rows = np.flatnonzero(~used_c)
             out[rows] = -_cone_values(cones, rows, verts).min(axis=1)
+            used_c[rows[out[rows] <= 0]] = True
             pick_c = np.argsort(out)[::-1][:32]
             pick_c = pick_c[out[pick_c] > 0]
         if not len(pick_f) and not len(pick_c):

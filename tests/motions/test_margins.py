@@ -1,0 +1,213 @@
+"""The second-order margins of the cells, against dense poses; the cells and their refinement.
+
+The lemma behind every inner set over a turning motion: on a cell of widths
+``w_k``, the leg vector ``v`` (base frame), its platform-frame ``y = -R^T v`` and
+the squared distance ``|v_0 + t|^2`` stay within the cell's margins of their
+multilinear interpolants of the corner values. Checked here on dense random
+poses of random cells, written from the 3-D geometry (``bruteforce``), not from
+the engine's own poses.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from hexdesign.motions import build, turning_motions
+from hexdesign.motions.poses import Cells, refined_grid
+
+from . import bruteforce as bf
+from .cases import joints_problem, lengths_problem, workspace
+
+
+def _leg_vectors(problem, R, C, R1, r1):
+    """(n, n_legs, 3): v = C + R b r1 - a R1 for each pose."""
+    a = np.array(
+        [[np.cos(np.radians(g.alpha)), np.sin(np.radians(g.alpha)), 0] for g in problem.legs]
+    )
+    b = np.array(
+        [[np.cos(np.radians(g.beta)), np.sin(np.radians(g.beta)), 0] for g in problem.legs]
+    )
+    return C[:, None, :] + r1 * np.einsum("nij,lj->nli", R, b) - R1 * a[None]
+
+
+def _check_cell(problem, cells, leaf, R1, r1, n=400, seed=0):
+    """The interpolation errors at ``n`` random poses of ``leaf``, against its margins."""
+    ws = problem.workspaces[0]
+    g = refined_grid(problem, cells, np.array([abs(R1), abs(r1)]))
+    scale = 0.25 ** cells.level[leaf]
+    corners = cells.corners()[leaf]  # lattice points
+    ang = np.degrees(cells.parameters(corners))  # (c, 3) degrees
+    lo, hi = ang.min(axis=0), ang.max(axis=0)
+    rng = np.random.default_rng(seed)
+    frac = rng.uniform(0, 1, (n, 3))
+    frac[: min(n, 8)] = rng.integers(0, 2, (min(n, 8), 3))  # corners too
+    pts = lo + frac * (hi - lo)
+    # Multilinear weights of each corner at each point.
+    off = (ang > lo + 1e-12 * (1 + abs(lo))).astype(float)  # (c, 3): 0 at lo, 1 at hi
+    wid = hi > lo
+    wts = np.ones((n, len(ang)))
+    for k in np.flatnonzero(wid):
+        wts *= np.where(off[None, :, k] > 0, frac[:, None, k], 1 - frac[:, None, k])
+    for t in g.corners:
+        x_in = np.column_stack([np.broadcast_to(t, (n, 3)), pts])
+        x_c = np.column_stack([np.broadcast_to(t, (len(ang), 3)), ang])
+        R, C = bf.workspace_poses(problem, ws, x_in)
+        Rc, Cc = bf.workspace_poses(problem, ws, x_c)
+        v = _leg_vectors(problem, R, C, R1, r1)
+        vc = _leg_vectors(problem, Rc, Cc, R1, r1)
+        interp = np.einsum("nc,cli->nli", wts, vc)
+        err = np.linalg.norm(v - interp, axis=-1).max(axis=0)
+        assert np.all(err <= g.unit_base * scale * (1 + 1e-9) + 1e-12), (err, g.unit_base * scale)
+        y = -np.einsum("nji,nlj->nli", R, v)
+        yc = -np.einsum("nji,nlj->nli", Rc, vc)
+        err_y = np.linalg.norm(y - np.einsum("nc,cli->nli", wts, yc), axis=-1).max(axis=0)
+        assert np.all(err_y <= g.unit_platform * scale * (1 + 1e-9) + 1e-12)
+        h = np.sum(v**2, axis=-1)
+        hc = np.sum(vc**2, axis=-1)
+        below = (wts @ hc - h).max(axis=0)  # how far h dips under its interpolant
+        assert np.all(below <= g.unit_min * scale * (1 + 1e-9) + 1e-12)
+
+
+def _random_problem(angles, pivot, orientation, heave):
+    rot = {axis: [lo, lo + w] for axis, (lo, w) in zip("xyz", angles, strict=True)}
+    ws = workspace(
+        rotation=rot,
+        pivot=pivot,
+        orientation=orientation,
+        translation={"z": [-heave, heave], "x": [0, heave / 2]},
+    )
+    return lengths_problem(workspaces=[ws])
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    angles=st.lists(
+        st.tuples(st.floats(-30, 30), st.sampled_from([0.0, 0.5, 3.0, 12.0, 40.0])),
+        min_size=3,
+        max_size=3,
+    ),
+    pivot=st.lists(st.floats(-20, 20), min_size=3, max_size=3),
+    orientation=st.lists(st.floats(-40, 40), min_size=3, max_size=3),
+    heave=st.floats(0, 3),
+    design=st.tuples(st.floats(-60, 60), st.floats(-60, 60)),
+    n=st.integers(1, 3),
+    splits=st.integers(0, 2),
+    seed=st.integers(0, 100),
+)
+def test_margins_bound_the_interpolation_error_on_random_cells(
+    angles, pivot, orientation, heave, design, n, splits, seed
+) -> None:
+    problem = _random_problem(angles, pivot, orientation, heave)
+    cells = Cells.uniform(turning_motions(problem)[0], n)
+    rng = np.random.default_rng(seed)
+    for _ in range(splits):
+        cells = cells.split(rng.uniform(size=len(cells.level)) < 0.5)
+    leaf = int(rng.integers(len(cells.level)))
+    _check_cell(problem, cells, leaf, *design, n=200, seed=seed)
+
+
+@pytest.mark.parametrize(
+    "ws",
+    [
+        workspace(pivot=[0, 0, 0]),  # the pivot at the platform centre
+        workspace(rotation={"z": [-10, 10]}),  # about one axis only
+        workspace(rotation={"x": [3, 3], "y": [-2, 2]}, translation={"y": [0, 0]}),  # zero widths
+        workspace(rotation={}, translation={}),  # one pose
+        workspace(rotation={"x": [-25, 25], "y": [-25, 25], "z": [-25, 25]}, pivot=[3, -2, 40]),
+    ],
+)
+def test_margins_hold_in_the_degenerate_cases(ws) -> None:
+    problem = lengths_problem(workspaces=[ws])
+    cells = Cells.uniform(turning_motions(problem)[0], 2)
+    cells = cells.split(np.arange(len(cells.level)) == 0)
+    for leaf in range(len(cells.level)):
+        _check_cell(problem, cells, leaf, 40.0, -25.0, n=300, seed=leaf)
+
+
+def test_one_pose_has_no_margin() -> None:
+    problem = lengths_problem(workspaces=[workspace(rotation={}, translation={})])
+    g = refined_grid(problem, Cells.uniform(turning_motions(problem)[0], 4), np.array([50.0, 50.0]))
+    assert len(g.rotations) == 1
+    assert np.all(g.e_base == 0) and np.all(g.e_platform == 0) and np.all(g.e_min == 0)
+
+
+def test_cells_share_their_corners_and_split_into_quarters_of_the_margin() -> None:
+    problem = lengths_problem()
+    motion = turning_motions(problem)[0]
+    cells = Cells.uniform(motion, 3)
+    g = refined_grid(problem, cells, np.array([50.0, 50.0]))
+    assert len(g.rotations) == np.prod([c + 1 for c in cells.base])
+    split = cells.split(np.arange(len(cells.level)) == 0)
+    h = refined_grid(problem, split, np.array([50.0, 50.0]))
+    # One cell into 8: 27 corners, 8 of them old.
+    assert len(h.rotations) == len(g.rotations) + 19
+    assert len(split.level) == len(cells.level) + 7
+    kids = split.level == 1
+    assert kids.sum() == 8
+    # The children's corners carry the children's margin, but for those an unsplit cell
+    # shares: 19 new corners and the box's corner, which only the split cell had.
+    new = h.level == 1
+    assert new.sum() == 20
+    assert np.allclose(h.e_base[new], g.e_base[0] / 4)
+
+
+def test_the_eroded_cone_keeps_a_ball_inside_the_cone() -> None:
+    rng = np.random.default_rng(3)
+    for half in (5.0, 30.0, 45.0, 89.0, 90.0):
+        h = np.radians(half)
+        e = 0.7
+        c = np.array([0.0, 0.0, 1.0])
+        # Points of the cone whose apex moved by e / sin h along c ...
+        d = rng.normal(size=(2000, 3))
+        d /= np.linalg.norm(d, axis=1, keepdims=True)
+        keep = d @ c >= np.cos(h)
+        p = e / np.sin(h) * c + rng.uniform(0, 20, (2000, 1)) * d
+        p = p[keep]
+        # ... with any offset of length at most e stay in the original cone.
+        off = rng.normal(size=p.shape)
+        off *= e / np.linalg.norm(off, axis=1, keepdims=True)
+        q = p + off
+        ang = np.arccos(np.clip((q @ c) / np.linalg.norm(q, axis=1), -1, 1))
+        assert np.all(ang <= h + 1e-12), half
+
+
+def _gap(problem, tolerance, **kw):
+    from hexdesign.regions import _turning_window
+    from hexdesign.sets import overlay
+
+    win = _turning_window(problem)
+    kinds = build.turning_kinds(problem, win.bounds, tolerance * win.size, **kw)
+    scale = overlay.scale_of(win.bounds)
+    gaps = []
+    for name in kinds.inner:
+        for a, b in zip(kinds.outer[name].legs, kinds.inner[name].legs, strict=True):
+            gaps.append(build.band_width(a, b, scale=scale))
+    return max(gaps), kinds
+
+
+def test_refinement_reduces_the_gap_within_the_budget() -> None:
+    problem = joints_problem()
+    coarse, k0 = _gap(problem, 1e-3, resolution=build.START)
+    fine, k1 = _gap(problem, 1e-3, max_nodes=600)
+    assert k1.nodes <= 600 < 2 * k0.nodes * 100
+    assert k1.nodes > k0.nodes
+    assert fine < 0.5 * coarse
+    # A larger budget refines further.
+    finer, k2 = _gap(problem, 1e-3, max_nodes=1500)
+    assert k2.nodes > k1.nodes and finer <= fine
+
+
+def test_refined_inner_stays_inside_the_outer_of_more_poses() -> None:
+    """The refined inner sets hold no design that a dense uniform grid's outer sets refuse."""
+    import shapely
+
+    problem = lengths_problem(workspaces=[workspace(rotation={"x": [-8, 8], "y": [-6, 6]})])
+    _, refined = _gap(problem, 2e-3, max_nodes=400)
+    _, dense = _gap(problem, 2e-3, resolution=14)
+    for i in range(len(problem.legs)):
+        a = refined.inner["length"].legs[i]
+        b = dense.outer["length"].legs[i]
+        assert shapely.difference(a, b).area <= 1e-9 * max(b.area, 1e-12)
