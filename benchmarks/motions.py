@@ -66,12 +66,11 @@ def _pose_cost(problem, n: int = 200_000) -> float:
 
 
 def main() -> None:
+    import os
+
     import hexdesign
     from hexdesign.check import check_design
     from hexdesign.check.motions import TOLERANCE
-
-    import os
-
     from hexdesign.motions import build
     from hexdesign.regions import _cached_turning
 

@@ -175,6 +175,7 @@ def test_the_eroded_cone_keeps_a_ball_inside_the_cone() -> None:
 
 
 def _gap(problem, tolerance, **kw):
+    """The widest band between the legs' outer and inner sets (as the regions' gap)."""
     from hexdesign.regions import _turning_window
     from hexdesign.sets import overlay
 
@@ -182,22 +183,23 @@ def _gap(problem, tolerance, **kw):
     kinds = build.turning_kinds(problem, win.bounds, tolerance * win.size, **kw)
     scale = overlay.scale_of(win.bounds)
     gaps = []
-    for name in kinds.inner:
-        for a, b in zip(kinds.outer[name].legs, kinds.inner[name].legs, strict=True):
-            gaps.append(build.band_width(a, b, scale=scale))
-    return max(gaps), kinds
+    for i in range(len(problem.legs)):
+        a = overlay.intersection_all([k.legs[i] for k in kinds.outer.values()], scale=scale)
+        b = overlay.intersection_all([k.legs[i] for k in kinds.inner.values()], scale=scale)
+        gaps.append(build.band_width(a, b, scale=scale))
+    return max(gaps) / win.size, kinds
 
 
 def test_refinement_reduces_the_gap_within_the_budget() -> None:
     problem = joints_problem()
     coarse, k0 = _gap(problem, 1e-3, resolution=build.START)
-    fine, k1 = _gap(problem, 1e-3, max_nodes=600)
-    assert k1.nodes <= 600 < 2 * k0.nodes * 100
-    assert k1.nodes > k0.nodes
-    assert fine < 0.5 * coarse
-    # A larger budget refines further.
-    finer, k2 = _gap(problem, 1e-3, max_nodes=1500)
-    assert k2.nodes > k1.nodes and finer <= fine
+    small, k1 = _gap(problem, 1e-3, max_nodes=40)
+    full, k2 = _gap(problem, 1e-3)
+    assert k0.nodes < k1.nodes <= 40 * len(k1.grids) < k2.nodes
+    assert full <= small < 0.5 * coarse
+    # Refined to the end, the legs' bands are of the order of the tolerance: the
+    # polygons alone (inner ones inside, outer ones outside) leave up to 2.5 of it.
+    assert full <= 4e-3
 
 
 def test_refined_inner_stays_inside_the_outer_of_more_poses() -> None:

@@ -20,7 +20,7 @@ from hexdesign.sets.planar import EMPTY, Bound
 
 __all__ = ["MAX_NODES", "START", "TurningKinds", "band_width", "sample_geometry", "turning_kinds"]
 
-#: Largest number of sample rotations, over all turning motions, refinement may reach.
+#: Sample rotations per turning motion (on average over the motions) refinement may reach.
 MAX_NODES = 2000
 
 #: Level-0 cells along each motion's widest parameter.
@@ -83,11 +83,12 @@ def turning_kinds(
 ) -> TurningKinds:
     """Inner and outer regions of each kind over every turning motion of ``problem``.
 
-    ``eps`` is the polygons' error bound and the margins' target (length unit).
-    The cells start at :data:`START` along each motion's widest parameter and the
-    ones that bind the inner region are split (:func:`~hexdesign.motions.refine.binding_cells`)
-    until every binding cell's margin is at most ``eps / 2``, or the motions have
-    ``max_nodes`` sample rotations in all (None: :data:`MAX_NODES`, read at each
+    ``eps`` is the polygons' error bound and the refinement's target (length
+    unit). The cells start at :data:`START` along each motion's widest parameter;
+    the ones that bind the inner region are split, those that hold its boundary
+    back the most first (:func:`~hexdesign.motions.refine.binding_cells`), until
+    none holds it back by more than ``eps / 2``, or the motions have ``max_nodes``
+    sample rotations each on average (None: :data:`MAX_NODES`, read at each
     call). ``resolution``, if given, is a uniform grid of that many cells along
     each motion's widest parameter, not refined.
 
@@ -125,16 +126,16 @@ def turning_kinds(
             binding_cells(problem, g, h, legs, target)
             for g, h in zip(grids["length"], grids["joints"], strict=True)
         ]
-        if not any(m.any() for m in marks):
+        wanted = sum(int(np.count_nonzero(m > target)) for m in marks)
+        if not wanted:
             break
-        room = (MAX_NODES if max_nodes is None else max_nodes) - sum(
-            len(g.rotations) for g in grids["length"]
-        )
-        kept = _within(cells, marks, room)
+        budget = (MAX_NODES if max_nodes is None else max_nodes) * len(cells)
+        room = budget - sum(len(g.rotations) for g in grids["length"])
+        kept = _within(cells, marks, target, room)
         if not any(m.any() for m in kept):
             break
         # The budget cut the marks: this split is the last one.
-        last = sum(int(m.sum()) for m in kept) < sum(int(m.sum()) for m in marks)
+        last = sum(int(m.sum()) for m in kept) < wanted
         cells = [c.split(m) for c, m in zip(cells, kept, strict=True)]
     outer = _kinds(problem, grids, window, eps, "outer")
     return TurningKinds(inner, outer, tuple(grids["length"]))
@@ -164,19 +165,16 @@ def _clipped(
 
 
 def _within(
-    cells: list[Cells], marks: list[NDArray[np.bool_]], room: int
+    cells: list[Cells], held: list[FloatArray], target: float, room: int
 ) -> list[NDArray[np.bool_]]:
-    """The marked leaves, coarsest first, that add at most ``room`` new corners.
-
-    A split adds at most ``3^d - 2^d`` corners (``d`` parameters of positive width).
-    """
+    """The leaves held back by more than ``target``, the most first, adding at most
+    ``room`` new corners (a split adds at most ``3^d - 2^d``, ``d`` parameters of
+    positive width)."""
     rows = [
-        (int(c.level[j]), k, int(j))
-        for k, (c, m) in enumerate(zip(cells, marks, strict=True))
-        for j in np.flatnonzero(m)
+        (-float(h[j]), k, int(j)) for k, h in enumerate(held) for j in np.flatnonzero(h > target)
     ]
     rows.sort()
-    out = [np.zeros_like(m) for m in marks]
+    out = [np.zeros(len(h), bool) for h in held]
     for _, k, j in rows:
         d = int(cells[k].active.sum())
         cost = 3**d - 2**d

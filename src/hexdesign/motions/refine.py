@@ -33,6 +33,9 @@ MAX_VERTICES = 160
 #: A cell binds when its tightened slack is at most KAPPA times its margin.
 KAPPA = 0.25
 
+#: Smallest gradient of a slack in the design counted (a flatter one is this steep).
+MIN_SLOPE = 0.1
+
 
 def leaf_margins(problem: Problem, g: Grid) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Each leaf's margins as slacks (length): base, platform, minimal length, (m, n_legs)."""
@@ -56,20 +59,26 @@ def _vertices(geom: shapely.Geometry) -> FloatArray:
 
 def binding_cells(
     problem: Problem, g: Grid, h: Grid, legs: list[shapely.Geometry], target: float
-) -> NDArray[np.bool_]:
-    """The leaves worth splitting: a margin over ``target`` that binds some leg.
+) -> FloatArray:
+    """Per leaf, how far its margins may hold a leg's inner boundary back (design units).
 
     ``g`` and ``h`` are the grids of one set of cells with the margins of the
-    lengths and of the joints; ``legs`` are the legs' current inner regions; a leg
-    whose region is empty has every such leaf split.
+    lengths and of the joints; ``legs`` are the legs' current inner regions. A
+    leaf that binds a leg (some corner keeps less than ``(1 + KAPPA)`` times its
+    margin at some vertex) holds it back by about its margin over the slack's
+    gradient in the design there (taken at least :data:`MIN_SLOPE`); 0 for the
+    leaves that bind nothing or whose margins are too small to hold a boundary
+    back by ``target``. A leg whose region is empty has every leaf counted with
+    its largest margin.
     """
+    floor = MIN_SLOPE * target  # a smaller margin holds no boundary back by target
     m_base, _, m_min = leaf_margins(problem, g)
     j_base, m_plat, _ = leaf_margins(problem, h)
-    big = np.maximum.reduce([m_base, m_plat, m_min, j_base]).max(axis=1, initial=0.0) > target
-    out = np.zeros(len(m_base), bool)
-    if not big.any():
+    top = np.maximum.reduce([m_base, m_plat, m_min, j_base]).max(axis=1, initial=0.0)
+    out = np.zeros(len(m_base))
+    rows = np.flatnonzero(top > floor)
+    if not len(rows):
         return out
-    rows = np.flatnonzero(big)
     nodes, inverse = np.unique(g.leaf_nodes[rows], return_inverse=True)
     corner_rows = inverse.reshape(len(rows), -1)
     table = limit_table(problem)
@@ -83,28 +92,40 @@ def binding_cells(
     for i, leg in enumerate(problem.legs):
         X = _vertices(legs[i])
         if not len(X):
-            out[rows] = True
+            out[rows] = np.maximum(out[rows], top[rows])
             continue
         Rb = np.einsum("nij,j->ni", rot, b[i])
-        # v at t = 0: C - a R1 + R b r1, (ns, nv, 3)
+        # v at t = 0: C - a R1 + R b r1, (ns, nv, 3); dv/dR1 = -a, dv/dr1 = R b.
         v0 = C[:, None, :] - X[None, :, 0, None] * a[i] + X[None, :, 1, None] * Rb[:, None, :]
         v = v0[:, None] + T[None, :, None, :]  # (ns, k, nv, 3)
         norm = np.linalg.norm(v, axis=-1)
-        slacks = [(leg.rho_max - norm.max(axis=1), m_base[rows, i])]
-        d = -v0 - np.clip(-v0, lo, hi)
-        slacks.append((np.linalg.norm(d, axis=-1) - leg.rho_min, m_min[rows, i]))
+        unit = v / np.maximum(norm, 1e-300)[..., None]
+        found = [(leg.rho_max - norm, -unit, m_base[rows, i])]
+        d = (-v0 - np.clip(-v0, lo, hi))[:, None]
+        dn = np.linalg.norm(d, axis=-1)
+        found.append((dn - leg.rho_min, -d / np.maximum(dn, 1e-300)[..., None], m_min[rows, i]))
         for q in np.flatnonzero(table.leg == i):
-            u = units[:, q]
-            along = np.einsum("nkpi,ni->nkp", v, u)
+            u = units[:, None, None, q]
+            along = np.sum(v * u, axis=-1)
             if np.isnan(table.half_angle[q]):
-                s = -along
+                s, ds = -along, np.broadcast_to(-u, v.shape)
             else:
-                h = np.radians(table.half_angle[q])
-                perp = np.sqrt(np.maximum(norm**2 - along**2, 0.0))
-                s = np.sin(h) * along - np.cos(h) * perp
+                ang = np.radians(table.half_angle[q])
+                perp = v - along[..., None] * u
+                pn = np.linalg.norm(perp, axis=-1)
+                s = np.sin(ang) * along - np.cos(ang) * pn
+                ds = np.sin(ang) * u - np.cos(ang) * perp / np.maximum(pn, 1e-300)[..., None]
             margin = m_plat[rows, i] if table.joint[q] == "platform" else j_base[rows, i]
-            slacks.append((s.min(axis=1), margin))
-        for s, margin in slacks:
-            cell = s[corner_rows].min(axis=1).min(axis=1)  # (rows,)
-            out[rows] |= (margin > target) & (cell <= (1.0 + KAPPA) * margin)
+            found.append((s, ds, margin))
+        for s, ds, margin in found:
+            # The slack's gradient in (R1, r1): ds/dv . (-a, R b).
+            grad = np.hypot(ds @ a[i], np.einsum("nkpi,ni->nkp", ds, Rb))
+            grad = np.broadcast_to(grad, s.shape)
+            flat = s[corner_rows].reshape(len(rows), -1)
+            at = np.argmin(flat, axis=1)
+            least = flat[np.arange(len(rows)), at]
+            slope = grad[corner_rows].reshape(len(rows), -1)[np.arange(len(rows)), at]
+            binds = (margin > floor) & (least <= (1.0 + KAPPA) * margin)
+            held = np.where(binds, margin / np.maximum(slope, MIN_SLOPE), 0.0)
+            out[rows] = np.maximum(out[rows], held)
     return out
