@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -106,29 +107,32 @@ def turning_kinds(
         )
     start = resolution if resolution is not None else START
     cells = [Cells.uniform(m, start) for m in turning_motions(problem)]
+    n_legs = len(problem.legs)
     scale = overlay.scale_of(window)
     target = 0.5 * eps
     # Every allowed design lies in the outer sets of the first cells: the margins need
-    # only hold over their boxes, and the inner sets are clipped to them.
+    # only hold over their boxes, and the inner sets are clipped to them. The first
+    # inner sets hold over each kind's box; the refined ones over each leg's (all its
+    # kinds), which is smaller and so are their margins: a kind's inner set is the
+    # union of the two.
     first = [refined_grid(problem, c, np.zeros(2)) for c in cells]
     outer = _kinds(problem, {"length": first, "joints": first}, window, eps, "outer")
-    boxes = {name: _design_boxes(kind) for name, kind in outer.items()}
-    dmax = {name: np.abs(box).reshape(-1, 2, 2).max(axis=1) for name, box in boxes.items()}
-    dmax.setdefault("joints", dmax["length"])
+    boxes = {name: _design_boxes(kind.legs) for name, kind in outer.items()}
+    leg_box = _design_boxes(_leg_sets(outer, n_legs, scale))
+    grids = {
+        name: [refined_grid(problem, c, _dmax(box)) for c in cells] for name, box in boxes.items()
+    }
+    grids.setdefault("joints", grids["length"])
+    coarse = _clipped(_kinds(problem, grids, window, eps, "inner"), boxes, scale)
+    inner = coarse
     last = resolution is not None
-    while True:
-        grids = {name: [refined_grid(problem, c, d) for c in cells] for name, d in dmax.items()}
-        inner = _clipped(_kinds(problem, grids, window, eps, "inner"), boxes, scale)
-        if last:
-            break
-        legs = _leg_sets(inner, len(problem.legs), scale)
+    while not last:
+        legs = _leg_sets(inner, n_legs, scale)
         marks = [
             binding_cells(problem, g, h, legs, target)
             for g, h in zip(grids["length"], grids["joints"], strict=True)
         ]
         wanted = sum(int(np.count_nonzero(m > target)) for m in marks)
-        if not wanted:
-            break
         budget = (MAX_NODES if max_nodes is None else max_nodes) * len(cells)
         room = budget - sum(len(g.rotations) for g in grids["length"])
         kept = _within(cells, marks, target, room)
@@ -137,14 +141,40 @@ def turning_kinds(
         # The budget cut the marks: this split is the last one.
         last = sum(int(m.sum()) for m in kept) < wanted
         cells = [c.split(m) for c, m in zip(cells, kept, strict=True)]
+        same = [refined_grid(problem, c, _dmax(leg_box)) for c in cells]
+        grids = {"length": same, "joints": same}
+        fine = _clipped(
+            _kinds(problem, grids, window, eps, "inner"), dict.fromkeys(boxes, leg_box), scale
+        )
+        inner = _united(coarse, fine, scale)
     outer = _kinds(problem, grids, window, eps, "outer")
     return TurningKinds(inner, outer, tuple(grids["length"]))
 
 
-def _design_boxes(kind: KindRegion) -> FloatArray:
-    """Per leg, the bounds of its set, (n_legs, 4); NaN when it is empty."""
+def _dmax(box: FloatArray) -> FloatArray:
+    """Per leg, the largest ``|R1|`` and ``|r1|`` of its box (0 when empty), (n_legs, 2)."""
+    return np.nan_to_num(np.abs(box).reshape(-1, 2, 2).max(axis=1))
+
+
+def _united(
+    a: dict[str, KindRegion], b: dict[str, KindRegion], scale: float
+) -> dict[str, KindRegion]:
+    """Per kind, the union of two inner sets of each leg (both certain: so is the union)."""
+    out = {}
+    for name, kind in a.items():
+        legs = tuple(
+            overlay.union_all([x, y], scale=scale)
+            for x, y in zip(kind.legs, b[name].legs, strict=True)
+        )
+        why = tuple("" if not g.is_empty else w for g, w in zip(legs, kind.why_empty, strict=True))
+        out[name] = replace(kind, legs=legs, why_empty=why)
+    return out
+
+
+def _design_boxes(geoms: Sequence[shapely.Geometry]) -> FloatArray:
+    """The bounds of each set, (n, 4); NaN when it is empty."""
     return np.array(
-        [(np.nan,) * 4 if geom.is_empty else shapely.bounds(geom) for geom in kind.legs], float
+        [(np.nan,) * 4 if geom.is_empty else shapely.bounds(geom) for geom in geoms], float
     )
 
 
