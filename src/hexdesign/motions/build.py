@@ -124,6 +124,8 @@ def turning_kinds(
     }
     grids.setdefault("joints", grids["length"])
     coarse = _clipped(_kinds(problem, grids, window, eps, "inner"), boxes, scale)
+    # The refined sets are computed within the legs' boxes alone (less to cut).
+    near = _hull(leg_box, window)
     inner = coarse
     last = resolution is not None
     while not last:
@@ -144,11 +146,23 @@ def turning_kinds(
         same = [refined_grid(problem, c, _dmax(leg_box)) for c in cells]
         grids = {"length": same, "joints": same}
         fine = _clipped(
-            _kinds(problem, grids, window, eps, "inner"), dict.fromkeys(boxes, leg_box), scale
+            _kinds(problem, grids, near, eps, "inner"), dict.fromkeys(boxes, leg_box), scale
         )
         inner = _united(coarse, fine, scale)
     outer = _kinds(problem, grids, window, eps, "outer")
     return TurningKinds(inner, outer, tuple(grids["length"]))
+
+
+def _hull(boxes: FloatArray, window: Window) -> Window:
+    """The bounds of the boxes that are not empty, within ``window`` (``window`` if none)."""
+    live = boxes[~np.isnan(boxes[:, 0])]
+    if not len(live):
+        return window
+    lo = np.maximum(live[:, :2].min(axis=0), window[:2])
+    hi = np.minimum(live[:, 2:].max(axis=0), window[2:])
+    if np.any(hi <= lo):
+        return window
+    return (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
 
 
 def _dmax(box: FloatArray) -> FloatArray:

@@ -121,10 +121,15 @@ def binding_cells(
             # The slack's gradient in (R1, r1): ds/dv . (-a, R b).
             grad = np.hypot(ds @ a[i], np.einsum("nkpi,ni->nkp", ds, Rb))
             grad = np.broadcast_to(grad, s.shape)
-            flat = s[corner_rows].reshape(len(rows), -1)
+            # Per node its least slack (over translations and vertices) and the slope
+            # there; then per leaf the least over its corners.
+            flat = s.reshape(len(s), -1)
             at = np.argmin(flat, axis=1)
-            least = flat[np.arange(len(rows)), at]
-            slope = grad[corner_rows].reshape(len(rows), -1)[np.arange(len(rows)), at]
+            node_least = flat[np.arange(len(s)), at]
+            node_slope = grad.reshape(len(s), -1)[np.arange(len(s)), at]
+            corner = np.argmin(node_least[corner_rows], axis=1)
+            pick = corner_rows[np.arange(len(rows)), corner]
+            least, slope = node_least[pick], node_slope[pick]
             binds = (margin > floor) & (least <= (1.0 + KAPPA) * margin)
             held = np.where(binds, margin / np.maximum(slope, MIN_SLOPE), 0.0)
             out[rows] = np.maximum(out[rows], held)
