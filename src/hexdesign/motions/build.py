@@ -22,7 +22,7 @@ from hexdesign.sets.planar import EMPTY, Bound
 __all__ = ["MAX_NODES", "START", "TurningKinds", "band_width", "sample_geometry", "turning_kinds"]
 
 #: Sample rotations per turning motion (on average over the motions) refinement may reach.
-MAX_NODES = 2000
+MAX_NODES = 3000
 
 #: Level-0 cells along each motion's widest parameter.
 START = 2

@@ -99,34 +99,40 @@ def binding_cells(
         v0 = C[:, None, :] - X[None, :, 0, None] * a[i] + X[None, :, 1, None] * Rb[:, None, :]
         v = v0[:, None] + T[None, :, None, :]  # (ns, k, nv, 3)
         norm = np.linalg.norm(v, axis=-1)
-        unit = v / np.maximum(norm, 1e-300)[..., None]
-        found = [(leg.rho_max - norm, -unit, m_base[rows, i])]
-        d = (-v0 - np.clip(-v0, lo, hi))[:, None]
-        dn = np.linalg.norm(d, axis=-1)
-        found.append((dn - leg.rho_min, -d / np.maximum(dn, 1e-300)[..., None], m_min[rows, i]))
-        for q in np.flatnonzero(table.leg == i):
+        d = -v0 - np.clip(-v0, lo, hi)
+        found = [
+            ("rho_max", leg.rho_max - norm, m_base[rows, i], -1),
+            ("rho_min", np.linalg.norm(d, axis=-1)[:, None] - leg.rho_min, m_min[rows, i], -1),
+        ]
+        for q in (int(r) for r in np.flatnonzero(table.leg == i)):
             u = units[:, None, None, q]
             along = np.sum(v * u, axis=-1)
             if np.isnan(table.half_angle[q]):
-                s, ds = -along, np.broadcast_to(-u, v.shape)
+                sl = -along
             else:
                 ang = np.radians(table.half_angle[q])
-                perp = v - along[..., None] * u
-                pn = np.linalg.norm(perp, axis=-1)
-                s = np.sin(ang) * along - np.cos(ang) * pn
-                ds = np.sin(ang) * u - np.cos(ang) * perp / np.maximum(pn, 1e-300)[..., None]
+                perp = np.sqrt(np.maximum(norm**2 - along**2, 0.0))
+                sl = np.sin(ang) * along - np.cos(ang) * perp
             margin = m_plat[rows, i] if table.joint[q] == "platform" else j_base[rows, i]
-            found.append((s, ds, margin))
-        for s, ds, margin in found:
-            # The slack's gradient in (R1, r1): ds/dv . (-a, R b).
-            grad = np.hypot(ds @ a[i], np.einsum("nkpi,ni->nkp", ds, Rb))
-            grad = np.broadcast_to(grad, s.shape)
+            found.append(("joint", sl, margin, q))
+        n_s = len(nodes)
+        for name, sl, margin, q in found:
             # Per node its least slack (over translations and vertices) and the slope
             # there; then per leaf the least over its corners.
-            flat = s.reshape(len(s), -1)
+            flat = sl.reshape(n_s, -1)
             at = np.argmin(flat, axis=1)
-            node_least = flat[np.arange(len(s)), at]
-            node_slope = grad.reshape(len(s), -1)[np.arange(len(s)), at]
+            node_least = flat[np.arange(n_s), at]
+            k_at, p_at = np.unravel_index(at, sl.shape[1:])
+            if name == "rho_min":
+                p_at = at  # one translation: the clip
+                sel = -(d[np.arange(n_s), p_at])
+            else:
+                sel = v[np.arange(n_s), k_at, p_at]
+            ds = _slack_gradient(
+                name, sel, None if q < 0 else units[:, q], table.half_angle[q] if q >= 0 else 0.0
+            )
+            # The slack's gradient in (R1, r1): ds/dv . (-a, R b).
+            node_slope = np.hypot(ds @ a[i], np.sum(ds * Rb, axis=-1))
             corner = np.argmin(node_least[corner_rows], axis=1)
             pick = corner_rows[np.arange(len(rows)), corner]
             least, slope = node_least[pick], node_slope[pick]
@@ -134,3 +140,23 @@ def binding_cells(
             held = np.where(binds, margin / np.maximum(slope, MIN_SLOPE), 0.0)
             out[rows] = np.maximum(out[rows], held)
     return out
+
+
+def _slack_gradient(name: str, w: FloatArray, u: FloatArray | None, half: float) -> FloatArray:
+    """The gradient of a slack in the leg vector at ``w`` (n, 3).
+
+    ``rho_max``: ``-w/|w|``; ``rho_min``: ``w/|w|`` with ``w = v_0 + clip`` (the
+    vector from the box to ``-v_0``, sign turned); a face (``half`` NaN) ``-u``; a
+    cone ``sin h u - cos h w_perp / |w_perp|``.
+    """
+    if name in ("rho_max", "rho_min"):
+        unit = w / np.maximum(np.linalg.norm(w, axis=-1, keepdims=True), 1e-300)
+        return -unit if name == "rho_max" else unit
+    assert u is not None
+    if np.isnan(half):
+        return -u
+    h = np.radians(half)
+    along = np.sum(w * u, axis=-1, keepdims=True)
+    perp = w - along * u
+    pn = np.maximum(np.linalg.norm(perp, axis=-1, keepdims=True), 1e-300)
+    return np.asarray(np.sin(h) * u - np.cos(h) * perp / pn, float)
