@@ -79,7 +79,7 @@ def main() -> None:
     print(f"load average {os.getloadavg()[0]:.2f}")
     print("motion base, +-12 deg on 3 axes, heave +-0.1 m, 6 legs, lengths and cones")
     budget = build.MAX_NODES
-    for nodes in (500, 1000, budget, 4000):
+    for nodes in (1000, 2000, budget, 4000):
         build.MAX_NODES = nodes
         _cached_turning.cache_clear()
         c = time.process_time()

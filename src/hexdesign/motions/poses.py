@@ -4,26 +4,34 @@ A *turning motion* is a workspace (a box of translations times a box of rotation
 angles) or one segment of a trajectory whose two ends have different
 orientations (the orientation follows the slerp between them). Each is
 parameterised by a box ``P`` of at most three parameters (the angles
-``u, v, w`` in radians; ``lambda`` for a segment), split into a uniform grid of
-cells. The grid's nodes are the *sample poses*.
+``u, v, w`` in radians; ``lambda`` for a segment), cut into cells
+(:class:`Cells`: a uniform grid, then a tree whose cells split in two along
+every parameter of positive width). The cells' corners are the *sample poses*.
 
 For a design ``x = (R1, r1)`` and a pose ``p`` the leg vector is
 ``v(p) = C(p) + t + R(p) b r1 - a R1`` (translation ``t`` in the workspace's box,
-0 for a segment). On a cell of widths ``w_k`` with nodes ``p_s``:
+0 for a segment). On a cell of widths ``w_k`` with corners ``p_s``, and
+``E = sum_k w_k^2 / 8 sup |d^2 v / dp_k^2|`` (``<= sum_k w_k^2 / 8 |z|``,
+``z = b r1 - q``, on a workspace: every factor of ``R`` turns about a unit axis):
 
-* every constraint ``G(v) <= 0`` with ``G`` convex and ``L``-Lipschitz in the leg
-  vector (maximal length, pyramid faces, cones up to 90 degrees) satisfies
-  ``G(v(p)) <= max_s G(v(p_s)) + L sum_k w_k^2 / 8 sup |d^2 v / dp_k^2|`` (the
-  multilinear interpolant of ``v`` is a convex combination of the node values,
-  and it is within ``sum_k w_k^2 / 8 sup |d_kk v|`` of ``v``); the same for the
-  platform-frame vector ``y = -R^T v`` of the platform joints;
-* the squared distance ``h`` from ``-v`` at ``t = 0`` to the translation box
-  (the minimal length's worst translation) has ``h'' <= 2 |v'|^2 + 2 d |v''|``
-  (``d <= rho_max`` for a design that keeps its maximal length) and so
-  ``h(p) >= min_s h(p_s) - sum_k w_k^2 / 8 (2 V1_k^2 + 2 rho_max V2_k)``.
+* ``v(p)`` is within ``E`` of the multilinear interpolant of the corner values, a
+  convex combination of them: so a convex constraint (maximal length, pyramid
+  faces, cones up to 90 degrees) holds on the cell when the corner values lie in
+  the set *eroded* by ``E``: ``|v| <= rho_max - E``, ``n . v <= -E``, the cone
+  with its apex moved ``E / sin h`` along its axis; the same for the
+  platform-frame vector ``y = -R^T v``, whose second derivatives are at most
+  ``|c + t - a R1|`` (``c`` the pivot point, base frame);
+* for every translation ``|v_0 + t|^2 = |c + t - a R1|^2 + |z|^2 + 2 (c + t - a R1) . R z``
+  has second derivatives at most ``2 |c + t - a R1| |z|``, so the minimal
+  length's squared distance ``h(p) = min_t |v_0 + t|^2`` is at least
+  ``min_s h(p_s) - sum_k w_k^2 / 8 2 Y |z|`` (``Y`` the largest ``|c + t - a R1|``).
+  On a segment ``h'' <= 2 |v'|^2 + 2 rho_max |v''|`` as the squared distance to a
+  convex set.
 
-:class:`Grid` holds the nodes and these margins, bounded over the design window.
-See ``docs/method.md``, "Motions that turn".
+The margins are bounded per leg over a box of designs (``design_max``); a cell
+of level ``l`` has ``4^-l`` of a first cell's. :class:`Grid` holds the corners and
+their margins (each that of the coarsest cell it is a corner of). See
+``docs/method.md``, "Motions that turn".
 """
 
 from __future__ import annotations

@@ -15,13 +15,13 @@ the rest:
 
 The *outer* sets are these, exact at the nodes: a subset of the poses, so they
 hold every design that works at every pose. The *inner* sets tighten every
-constraint by the margins of :class:`~hexdesign.motions.poses.Grid`: the maximal
-length by ``e_base``, the minimal length's squared distance by ``e_min``, a face
-``n . v <= 0`` to ``n . v <= -e`` (``e`` the base or platform margin), a cone by
-moving its apex ``e / (1 - cos h)`` along its axis (then
-``cos h |v| - c . v <= -e`` on all of it). Between the nodes the margins bound
-how far any pose of a cell can be from the nodes' values, so an inner set holds
-no design that fails at some pose.
+constraint by each node's margins (:class:`~hexdesign.motions.poses.Grid`): the
+maximal length by ``e_base``, the minimal length's squared distance by ``e_min``,
+a face ``n . v <= 0`` to ``n . v <= -e`` (``e`` the base or platform margin), a
+cone by moving its apex ``e / sin h`` along its axis (the cone eroded by ``e``).
+Between the nodes the margins bound how far any pose of a cell can be from a
+convex combination of the nodes' values, so an inner set holds no design that
+fails at some pose.
 """
 
 from __future__ import annotations
