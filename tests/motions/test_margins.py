@@ -193,9 +193,9 @@ def _gap(problem, tolerance, **kw):
 def test_refinement_reduces_the_gap_within_the_budget() -> None:
     problem = joints_problem()
     coarse, k0 = _gap(problem, 1e-3, resolution=build.START)
-    small, k1 = _gap(problem, 1e-3, max_nodes=40)
+    small, k1 = _gap(problem, 1e-3, max_nodes=100)
     full, k2 = _gap(problem, 1e-3)
-    assert k0.nodes < k1.nodes <= 40 * len(k1.grids) < k2.nodes
+    assert k0.nodes < k1.nodes <= 100 * len(k1.grids) < k2.nodes
     assert full <= small < 0.5 * coarse
     # Refined to the end, the legs' bands are of the order of the tolerance: the
     # polygons alone (inner ones inside, outer ones outside) leave up to 2.5 of it.

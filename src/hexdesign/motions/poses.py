@@ -11,8 +11,9 @@ every parameter of positive width). The cells' corners are the *sample poses*.
 For a design ``x = (R1, r1)`` and a pose ``p`` the leg vector is
 ``v(p) = C(p) + t + R(p) b r1 - a R1`` (translation ``t`` in the workspace's box,
 0 for a segment). On a cell of widths ``w_k`` with corners ``p_s``, and
-``E = sum_k w_k^2 / 8 sup |d^2 v / dp_k^2|`` (``<= sum_k w_k^2 / 8 |z|``,
-``z = b r1 - q``, on a workspace: every factor of ``R`` turns about a unit axis):
+``E = sum_k w_k^2 / 8 sup |d^2 v / dp_k^2|`` (on a workspace at most
+``(w_u^2 + w_v^2) / 8 |z| + w_w^2 / 8 |z_xy|``, ``z = b r1 - q``: every factor of
+``R`` turns about a unit axis, and the last, ``Rz(w)``, only turns ``z_xy``):
 
 * ``v(p)`` is within ``E`` of the multilinear interpolant of the corner values, a
   convex combination of them: so a convex constraint (maximal length, pyramid
@@ -22,9 +23,9 @@ For a design ``x = (R1, r1)`` and a pose ``p`` the leg vector is
   platform-frame vector ``y = -R^T v``, whose second derivatives are at most
   ``|c + t - a R1|`` (``c`` the pivot point, base frame);
 * for every translation ``|v_0 + t|^2 = |c + t - a R1|^2 + |z|^2 + 2 (c + t - a R1) . R z``
-  has second derivatives at most ``2 |c + t - a R1| |z|``, so the minimal
-  length's squared distance ``h(p) = min_t |v_0 + t|^2`` is at least
-  ``min_s h(p_s) - sum_k w_k^2 / 8 2 Y |z|`` (``Y`` the largest ``|c + t - a R1|``).
+  has second derivatives at most ``2 |c + t - a R1| |d^2 (R z) / dp_k^2|``, so the
+  minimal length's squared distance ``h(p) = min_t |v_0 + t|^2`` is at least
+  ``min_s h(p_s) - 2 Y E`` (``Y`` the largest ``|c + t - a R1|``).
   On a segment ``h'' <= 2 |v'|^2 + 2 rho_max |v''|`` as the squared distance to a
   convex set.
 
@@ -443,17 +444,21 @@ def _unit_margins(
     q = np.asarray(ws.pivot, float)
     pivot = np.asarray(ws.centre, float) + nominal @ q
     # z = b r1 - q: the platform-frame vector the rotation turns; its second derivative
-    # in each angle is at most |z| long (each factor of R turns about a unit axis).
-    ends = b[:, None, :] * (np.array([-1.0, 1.0])[None, :, None] * r1max[:, None, None])
-    z = np.linalg.norm(ends - q, axis=2).max(axis=1)
+    # in each angle is at most |z| long (each factor of R turns about a unit axis), and
+    # in w, the last factor, it is R K_z^2 z: |z_xy| long (z's part across the axis).
+    ends = b[:, None, :] * (np.array([-1.0, 1.0])[None, :, None] * r1max[:, None, None]) - q
+    z = np.linalg.norm(ends, axis=2).max(axis=1)
+    z_w = np.linalg.norm(ends[..., :2], axis=2).max(axis=1)
     box = np.array([[t[0] for t in ws.translation], [t[1] for t in ws.translation]])
     corners = np.stack(np.meshgrid(*box.T, indexing="ij"), axis=-1).reshape(-1, 3)
     # y = -R^T (pivot + t - a R1) - z: second derivatives at most |pivot + t - a R1|.
     y = np.max([_reach(pivot + t, R1max) for t in corners], axis=0)
     s2 = float(np.sum(w**2)) / 8.0
+    uv, ww = float(w[0] ** 2 + w[1] ** 2) / 8.0, float(w[2] ** 2) / 8.0
+    e_v = uv * z + ww * z_w  # sum_k w_k^2 / 8 sup |d^2 v / dp_k^2|
     # |v_0 + t|^2 = |pivot + t - a R1|^2 + |z|^2 + 2 (pivot + t - a R1) . R z for every
-    # translation t: second derivatives at most 2 y |z|.
-    return s2 * z, s2 * y, s2 * 2.0 * y * z
+    # translation t: second derivatives at most 2 y |d^2 (R z) / dp_k^2|.
+    return e_v, s2 * y, 2.0 * y * e_v
 
 
 def _reach(point: FloatArray, R1max: FloatArray) -> FloatArray:
