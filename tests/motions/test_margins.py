@@ -192,14 +192,16 @@ def _gap(problem, tolerance, **kw):
 
 def test_refinement_reduces_the_gap_within_the_budget() -> None:
     problem = joints_problem()
-    coarse, k0 = _gap(problem, 1e-3, resolution=build.START)
-    small, k1 = _gap(problem, 1e-3, max_nodes=100)
-    full, k2 = _gap(problem, 1e-3)
-    assert k0.nodes < k1.nodes <= 100 * len(k1.grids) < k2.nodes
+    tol = 3e-4
+    coarse, k0 = _gap(problem, tol, resolution=build.START)
+    small, k1 = _gap(problem, tol, max_nodes=40)
+    full, k2 = _gap(problem, tol)
+    assert k0.nodes < k1.nodes <= 40 * len(k1.grids) < k2.nodes
     assert full <= small < 0.5 * coarse
-    # Refined to the end, the legs' bands are of the order of the tolerance: the
-    # polygons alone (inner ones inside, outer ones outside) leave up to 2.5 of it.
-    assert full <= 4e-3
+    # Refined to the end (no cell holds a boundary back by more than 2 eps, as
+    # estimated), the legs' bands are of the order of the tolerance: the polygons
+    # alone (inner ones inside, outer ones outside) leave up to 2.5 of it.
+    assert full <= 12 * tol
 
 
 def test_refined_inner_stays_inside_the_outer_of_more_poses() -> None:
@@ -213,3 +215,27 @@ def test_refined_inner_stays_inside_the_outer_of_more_poses() -> None:
         a = refined.inner["length"].legs[i]
         b = dense.outer["length"].legs[i]
         assert shapely.difference(a, b).area <= 1e-9 * max(b.area, 1e-12)
+
+
+def test_length_sets_drawn_in_chunks_are_the_same(monkeypatch) -> None:
+    """The length sets of many sample rotations, drawn a few at a time and intersected,
+    are those drawn at once."""
+    import shapely
+
+    from hexdesign.motions import sets
+
+    problem = joints_problem()
+    _, whole = _gap(problem, 3e-3, resolution=3)
+    monkeypatch.setattr(sets, "CHUNK", 7)
+    _, chunked = _gap(problem, 3e-3, resolution=3)
+    x0, y0, x1, y1 = whole.outer["length"].window
+    eps = 3e-3 * max(x1 - x0, y1 - y0)
+    for bound in ("inner", "outer"):
+        for a, b in zip(
+            getattr(whole, bound)["length"].legs,
+            getattr(chunked, bound)["length"].legs,
+            strict=True,
+        ):
+            assert not a.is_empty
+            # The same sets, each drawn within eps (the drawings follow what is cut).
+            assert shapely.hausdorff_distance(a.boundary, b.boundary) <= 2 * eps

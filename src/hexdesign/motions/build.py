@@ -88,7 +88,7 @@ def turning_kinds(
     unit). The cells start at :data:`START` along each motion's widest parameter;
     the ones that bind the inner region are split, those that hold its boundary
     back the most first (:func:`~hexdesign.motions.refine.binding_cells`), until
-    none holds it back by more than ``eps / 2``, or the motions have ``max_nodes``
+    none holds it back by more than ``2 eps``, or the motions have ``max_nodes``
     sample rotations each on average (None: :data:`MAX_NODES`, read at each
     call). ``resolution``, if given, is a uniform grid of that many cells along
     each motion's widest parameter, not refined.
@@ -109,7 +109,7 @@ def turning_kinds(
     cells = [Cells.uniform(m, start) for m in turning_motions(problem)]
     n_legs = len(problem.legs)
     scale = overlay.scale_of(window)
-    target = 0.5 * eps
+    target = 2.0 * eps
     # Every allowed design lies in the outer sets of the first cells: the margins need
     # only hold over their boxes, and the inner sets are clipped to them. The first
     # inner sets hold over each kind's box; the refined ones over each leg's (all its

@@ -343,7 +343,10 @@ class Cells:
         ws = motion.workspace
         lo = np.radians([r[0] for r in ws.rotation])
         hi = np.radians([r[1] for r in ws.rotation])
-        return np.asarray(lo + frac * (hi - lo), float)
+        # lo (1 - f) + hi f: the ends exactly, and 0 exactly at the middle of a
+        # symmetric range (a pose of the nominal orientation, as a uniform grid has it:
+        # a rotation off by rounding makes nearly degenerate conics).
+        return np.asarray(lo * (1.0 - frac) + hi * frac, float)
 
 
 def grid(

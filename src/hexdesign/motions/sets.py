@@ -42,7 +42,10 @@ from hexdesign.sets import overlay
 from hexdesign.sets.conics import ConeSections, cone_sections
 from hexdesign.sets.planar import EMPTY, Bound, Strips, polygonal, strip_polygons
 
-__all__ = ["joint_region", "length_region", "pose_geometry"]
+__all__ = ["CHUNK", "joint_region", "length_region", "pose_geometry"]
+
+#: Most sample rotations whose length sets are drawn in one go (bounds the vertices).
+CHUNK = 256
 
 FloatArray = NDArray[np.float64]
 Window = tuple[float, float, float, float]
@@ -160,12 +163,15 @@ def length_region(
 
 
 def _uniform_parts(grids: list[Grid], bound: Bound) -> list[Grid]:
-    """The grids' nodes in groups of equal margins (one group per level) for ``inner``."""
-    if bound != "inner":
-        return list(grids)
-    return [
-        g.subset(np.flatnonzero(g.level == level)) for g in grids for level in np.unique(g.level)
-    ]
+    """The grids' nodes in groups of equal margins (one group per level) for ``inner``,
+    in chunks of at most :data:`CHUNK` nodes (each chunk's conics are drawn at once)."""
+    out: list[Grid] = []
+    for g in grids:
+        levels = np.unique(g.level) if bound == "inner" else [None]
+        for level in levels:
+            rows = np.arange(len(g.level)) if level is None else np.flatnonzero(g.level == level)
+            out.extend(g.subset(rows[k : k + CHUNK]) for k in range(0, len(rows), CHUNK))
+    return out
 
 
 def _slabs(
