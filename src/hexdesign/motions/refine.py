@@ -1,0 +1,162 @@
+r"""Which cells to split: those whose tightened constraints bind the inner region.
+
+The inner sets of :mod:`hexdesign.motions.sets` ask, at every corner ``p_s`` of
+every cell, that the leg keeps a *slack* of at least the cell's margin ``e``
+(a length): ``rho_max - |v| >= e``, ``dist(-v_0, T) - rho_min >= e_min`` (the
+minimal length), ``-n . v >= e`` for a face, and for a cone of axis ``c`` and
+half-angle ``h`` the distance to its surface, ``sin h (c . v) - cos h |v - (c . v) c|
+>= e`` (the platform joints with the platform margin). A cell whose corners all keep
+a slack of more than ``2 e`` at every vertex of the current inner region of a leg
+does not shape that leg's boundary; one that keeps less may, and splitting it
+divides its margin by four. Splitting is only a matter of the gap: the inner
+sets are certain whichever cells are split.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+
+from hexdesign.constraints.joints import limit_table
+from hexdesign.geometry import base_directions, platform_directions
+from hexdesign.model.problem import Problem
+from hexdesign.motions.poses import Grid
+
+__all__ = ["MAX_VERTICES", "binding_cells", "leaf_margins"]
+
+FloatArray = NDArray[np.float64]
+
+#: Vertices of a leg's region at which the cells are tested (evenly taken).
+MAX_VERTICES = 160
+
+#: A cell binds when its tightened slack is at most KAPPA times its margin.
+KAPPA = 0.25
+
+#: Smallest gradient of a slack in the design counted (a flatter one is this steep).
+MIN_SLOPE = 0.1
+
+
+def leaf_margins(problem: Problem, g: Grid) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Each leaf's margins as slacks (length): base, platform, minimal length, (m, n_legs)."""
+    scale = 0.25 ** g.leaves.level.astype(float)
+    rho_min = np.array([leg.rho_min for leg in problem.legs], float)
+    e_min = g.unit_min[None, :] * scale[:, None]
+    slack_min = np.sqrt(rho_min[None, :] ** 2 + e_min) - rho_min[None, :]
+    return (
+        g.unit_base[None, :] * scale[:, None],
+        g.unit_platform[None, :] * scale[:, None],
+        slack_min,
+    )
+
+
+def _vertices(geom: shapely.Geometry) -> FloatArray:
+    xy = shapely.get_coordinates(geom)
+    if len(xy) > MAX_VERTICES:
+        xy = xy[np.linspace(0, len(xy) - 1, MAX_VERTICES).round().astype(np.intp)]
+    return np.asarray(xy, float)
+
+
+def binding_cells(
+    problem: Problem, g: Grid, h: Grid, legs: list[shapely.Geometry], target: float
+) -> FloatArray:
+    """Per leaf, how far its margins may hold a leg's inner boundary back (design units).
+
+    ``g`` and ``h`` are the grids of one set of cells with the margins of the
+    lengths and of the joints; ``legs`` are the legs' current inner regions. A
+    leaf that binds a leg (some corner keeps less than ``(1 + KAPPA)`` times its
+    margin at some vertex) holds it back by about its margin over the slack's
+    gradient in the design there (taken at least :data:`MIN_SLOPE`); 0 for the
+    leaves that bind nothing or whose margins are too small to hold a boundary
+    back by ``target``. A leg whose region is empty has every leaf counted with
+    its largest margin.
+    """
+    floor = MIN_SLOPE * target  # a smaller margin holds no boundary back by target
+    m_base, _, m_min = leaf_margins(problem, g)
+    j_base, m_plat, _ = leaf_margins(problem, h)
+    top = np.maximum.reduce([m_base, m_plat, m_min, j_base]).max(axis=1, initial=0.0)
+    out = np.zeros(len(m_base))
+    rows = np.flatnonzero(top > floor)
+    if not len(rows):
+        return out
+    nodes, inverse = np.unique(g.leaf_nodes[rows], return_inverse=True)
+    corner_rows = inverse.reshape(len(rows), -1)
+    table = limit_table(problem)
+    a = base_directions(problem)
+    b = platform_directions(problem)
+    rot = g.rotations[nodes]
+    C = g.centres[nodes]
+    units = table.base_vectors(rot)  # (ns, q, 3)
+    T = g.corners
+    lo, hi = g.box
+    for i, leg in enumerate(problem.legs):
+        X = _vertices(legs[i])
+        if not len(X):
+            out[rows] = np.maximum(out[rows], top[rows])
+            continue
+        Rb = np.einsum("nij,j->ni", rot, b[i])
+        # v at t = 0: C - a R1 + R b r1, (ns, nv, 3); dv/dR1 = -a, dv/dr1 = R b.
+        v0 = C[:, None, :] - X[None, :, 0, None] * a[i] + X[None, :, 1, None] * Rb[:, None, :]
+        v = v0[:, None] + T[None, :, None, :]  # (ns, k, nv, 3)
+        norm = np.linalg.norm(v, axis=-1)
+        d = -v0 - np.clip(-v0, lo, hi)
+        found = [
+            ("rho_max", leg.rho_max - norm, m_base[rows, i], -1),
+            ("rho_min", np.linalg.norm(d, axis=-1)[:, None] - leg.rho_min, m_min[rows, i], -1),
+        ]
+        for q in (int(r) for r in np.flatnonzero(table.leg == i)):
+            u = units[:, None, None, q]
+            along = np.sum(v * u, axis=-1)
+            if np.isnan(table.half_angle[q]):
+                sl = -along
+            else:
+                ang = np.radians(table.half_angle[q])
+                perp = np.sqrt(np.maximum(norm**2 - along**2, 0.0))
+                sl = np.sin(ang) * along - np.cos(ang) * perp
+            margin = m_plat[rows, i] if table.joint[q] == "platform" else j_base[rows, i]
+            found.append(("joint", sl, margin, q))
+        n_s = len(nodes)
+        for name, sl, margin, q in found:
+            # Per node its least slack (over translations and vertices) and the slope
+            # there; then per leaf the least over its corners.
+            flat = sl.reshape(n_s, -1)
+            at = np.argmin(flat, axis=1)
+            node_least = flat[np.arange(n_s), at]
+            k_at, p_at = np.unravel_index(at, sl.shape[1:])
+            if name == "rho_min":
+                p_at = at  # one translation: the clip
+                sel = -(d[np.arange(n_s), p_at])
+            else:
+                sel = v[np.arange(n_s), k_at, p_at]
+            ds = _slack_gradient(
+                name, sel, None if q < 0 else units[:, q], table.half_angle[q] if q >= 0 else 0.0
+            )
+            # The slack's gradient in (R1, r1): ds/dv . (-a, R b).
+            node_slope = np.hypot(ds @ a[i], np.sum(ds * Rb, axis=-1))
+            corner = np.argmin(node_least[corner_rows], axis=1)
+            pick = corner_rows[np.arange(len(rows)), corner]
+            least, slope = node_least[pick], node_slope[pick]
+            binds = (margin > floor) & (least <= (1.0 + KAPPA) * margin)
+            held = np.where(binds, margin / np.maximum(slope, MIN_SLOPE), 0.0)
+            out[rows] = np.maximum(out[rows], held)
+    return out
+
+
+def _slack_gradient(name: str, w: FloatArray, u: FloatArray | None, half: float) -> FloatArray:
+    """The gradient of a slack in the leg vector at ``w`` (n, 3).
+
+    ``rho_max``: ``-w/|w|``; ``rho_min``: ``w/|w|`` with ``w = v_0 + clip`` (the
+    vector from the box to ``-v_0``, sign turned); a face (``half`` NaN) ``-u``; a
+    cone ``sin h u - cos h w_perp / |w_perp|``.
+    """
+    if name in ("rho_max", "rho_min"):
+        unit = w / np.maximum(np.linalg.norm(w, axis=-1, keepdims=True), 1e-300)
+        return -unit if name == "rho_max" else unit
+    assert u is not None
+    if np.isnan(half):
+        return -u
+    h = np.radians(half)
+    along = np.sum(w * u, axis=-1, keepdims=True)
+    perp = w - along * u
+    pn = np.maximum(np.linalg.norm(perp, axis=-1, keepdims=True), 1e-300)
+    return np.asarray(np.sin(h) * u - np.cos(h) * perp / pn, float)
