@@ -17,11 +17,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from hexdesign.model.problem import Problem, Trajectory
+from hexdesign.model.problem import JointLimit, Problem, Trajectory
 
 __all__ = [
     "StackedGeometry",
     "base_directions",
+    "joint_frame",
     "leg_matrices",
     "matrix_from_euler",
     "platform_directions",
@@ -44,6 +45,15 @@ def matrix_from_euler(seq: str, angles_deg: tuple[float, float, float] | FloatAr
     return np.asarray(
         Rotation.from_euler(seq, np.asarray(angles_deg, float), degrees=True).as_matrix()
     )
+
+
+def joint_frame(limit: JointLimit, turn: float) -> FloatArray:
+    """The joint limit's frame in its body's frame, (3, 3): the turn by the attachment
+    angle ``turn`` (degrees: alpha at the base, beta at the platform) about z in the
+    ``radial`` frame, the identity in the ``body`` frame."""
+    angle = np.radians(turn) if limit.frame == "radial" else 0.0
+    cz, sz = np.cos(angle), np.sin(angle)
+    return np.array([[cz, -sz, 0.0], [sz, cz, 0.0], [0.0, 0.0, 1.0]])
 
 
 def base_directions(problem: Problem) -> FloatArray:

@@ -46,7 +46,7 @@ from hexdesign.check.core import (
     quadratic_roots,
     register,
 )
-from hexdesign.geometry import matrix_from_euler
+from hexdesign.geometry import joint_frame, matrix_from_euler
 
 __all__: list[str] = []
 
@@ -61,14 +61,7 @@ def _items(context: Context) -> tuple[list[tuple[int, str, int, FloatArray, floa
         ):
             if limit is None:
                 continue
-            angle = np.radians(turn) if limit.frame == "radial" else 0.0
-            rz = np.array(
-                [
-                    [np.cos(angle), -np.sin(angle), 0.0],
-                    [np.sin(angle), np.cos(angle), 0.0],
-                    [0, 0, 1],
-                ]
-            )
+            rz = joint_frame(limit, turn)
             for j, normal in enumerate(limit.pyramid or ()):
                 items.append((i, joint, j, rz @ np.asarray(normal, float), 90.0))
             if limit.cone is not None:

@@ -45,7 +45,7 @@ from numpy.typing import NDArray
 
 from hexdesign.check.core import CheckItem, FloatArray, Verdict, Where
 from hexdesign.check.turning_links import link_items, link_motions
-from hexdesign.geometry import base_directions, matrix_from_euler, platform_directions
+from hexdesign.geometry import base_directions, joint_frame, matrix_from_euler, platform_directions
 from hexdesign.model.errors import ProblemError
 from hexdesign.model.problem import Problem, Trajectory
 
@@ -179,14 +179,7 @@ def _rows(problem: Problem, kinds: tuple[str, ...]) -> _Rows:
         ):
             if lim is None:
                 continue
-            ang = math.radians(turn) if lim.frame == "radial" else 0.0
-            rz = np.array(
-                [
-                    [math.cos(ang), -math.sin(ang), 0.0],
-                    [math.sin(ang), math.cos(ang), 0.0],
-                    [0, 0, 1],
-                ]
-            )
+            rz = joint_frame(lim, turn)
             for f, normal in enumerate(lim.pyramid or ()):
                 u = rz @ np.asarray(normal, float)
                 add(

@@ -45,7 +45,7 @@ import shapely
 from numpy.typing import NDArray
 
 from hexdesign.constraints import Context, KindRegion, label_trajectory
-from hexdesign.geometry import StackedGeometry
+from hexdesign.geometry import StackedGeometry, joint_frame
 from hexdesign.model.problem import JointLimit, Problem
 from hexdesign.sets.conics import ConeSections, cone_sections
 from hexdesign.sets.linalg import matmul
@@ -128,9 +128,7 @@ def _rows(
 ) -> list[tuple[int, NDArray[np.float64], float]]:
     if limit is None:
         return []
-    angle = np.radians(turn) if limit.frame == "radial" else 0.0
-    cz, sz = np.cos(angle), np.sin(angle)
-    rz = np.array([[cz, -sz, 0.0], [sz, cz, 0.0], [0.0, 0.0, 1.0]])
+    rz = joint_frame(limit, turn)
     rows = [(j, rz @ np.asarray(n, float), np.nan) for j, n in enumerate(limit.pyramid or ())]
     if limit.cone is not None:
         rows.append((-1, rz @ np.asarray(limit.cone.axis, float), float(limit.cone.half_angle)))
