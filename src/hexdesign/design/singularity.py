@@ -161,7 +161,9 @@ def _design_polynomials(problem: Problem, window: Window) -> _DesignPolynomials:
     )  # (S, 4, 4, 4, L, 6)
     values = np.linalg.det(jac) / (RR[None, :, :, None] ** 3 * rr[None, :, :, None] ** 3)
     inv = [np.linalg.inv(np.polynomial.polynomial.polyvander(t, 3)) for t in (X, Y, CHEB01)]
-    coeffs = np.einsum("ia,jb,kc,sabc->sijk", inv[0], inv[1], inv[2], values)
+    coeffs = np.einsum("kc,sabc->sabk", inv[2], values)
+    coeffs = np.einsum("jb,sabk->sajk", inv[1], coeffs)
+    coeffs = np.einsum("ia,sajk->sijk", inv[0], coeffs)
     # The polynomial's size over the window bounds |Q| there (Bernstein hull).
     whole = _bernstein_3d(coeffs, np.array([[-1.0, 1.0]]), np.array([[-1.0, 1.0]]))[0, :, 0]
     size = np.max(np.abs(whole).reshape(len(coeffs), -1), axis=-1)
@@ -192,7 +194,14 @@ def _bernstein_3d(
     mx = _axis_matrices(xs[:, 0], xs[:, 1])
     my = _axis_matrices(ys[:, 0], ys[:, 1])
     ml = TO_BERNSTEIN[None] if lams is None else _axis_matrices(lams[:, 0], lams[:, 1])
-    return np.asarray(np.einsum("nai,nbj,hck,sijk->nshabc", mx, my, ml, coeffs))
+    # One axis at a time, as matrix products (a four-operand einsum loops over all
+    # nine indices; batched einsums do not reach BLAS).
+    n, S, K = len(mx), len(coeffs), len(ml)
+    out = np.einsum("hck,sijk->jshic", ml, coeffs).reshape(4, -1)  # (j, S K i c)
+    out = (my.reshape(4 * n, 4) @ out).reshape(n, 4, S, K, 4, 4)  # (n, b, s, h, i, c)
+    out = out.transpose(0, 4, 1, 2, 3, 5).reshape(n, 4, -1)  # (n, i, b s h c)
+    out = (mx @ out).reshape(n, 4, 4, S, K, 4)  # (n, a, b, s, h, c)
+    return np.asarray(out.transpose(0, 3, 4, 1, 2, 5))
 
 
 #: The lambda pieces tried, in turn, on cells the whole segment leaves undecided:
@@ -270,13 +279,19 @@ def _certified_singular(poly: _DesignPolynomials, xs: FloatArray, ys: FloatArray
     xc, yc = xs.mean(axis=1), ys.mean(axis=1)
     px = xc[:, None] ** np.arange(4)
     py = yc[:, None] ** np.arange(4)
-    cubic = np.einsum("ni,nj,sijk->nsk", px, py, poly.coeffs)  # (m, S, 4)
+    m, S = len(xs), len(poly.coeffs)
+    # Matrix products, not multi-operand einsums (see _bernstein_3d).
+    in_y = (py @ poly.coeffs.transpose(2, 0, 1, 3).reshape(4, -1)).reshape(m, S, 4, 4)
+    cubic = (px[:, None, None, :] @ in_y)[:, :, 0, :]  # (m, S, 4)
     lams = _extreme_lambdas(cubic)  # (m, S, 2): argmax, argmin
     lp = lams[..., None] ** np.arange(4)  # (m, S, 2, 4)
-    at = np.einsum("sijk,nsck->nscij", poly.coeffs, lp)  # (m, S, 2, 4, 4)
+    per_seg = lp.transpose(1, 0, 2, 3).reshape(S, 2 * m, 4)
+    at = per_seg @ poly.coeffs.reshape(S, 16, 4).transpose(0, 2, 1)  # (S, m 2, i j)
+    at = at.reshape(S, m, 2, 4, 4).transpose(1, 3, 0, 2, 4).reshape(m, 4, -1)  # (m, i, s c j)
     mx = _axis_matrices(xs[:, 0], xs[:, 1])
     my = _axis_matrices(ys[:, 0], ys[:, 1])
-    b2 = np.einsum("nai,nbj,nscij->nscab", mx, my, at).reshape(*at.shape[:3], 16)
+    b2 = (mx @ at).reshape(m, 4 * S * 2, 4) @ my.transpose(0, 2, 1)  # (m, a s c, b)
+    b2 = b2.reshape(m, 4, S, 2, 4).transpose(0, 2, 3, 1, 4).reshape(m, S, 2, 16)
     g = guard[None, :]
     return np.asarray(
         np.any(
