@@ -288,3 +288,67 @@ def test_region_singularity_free_writes_features(tmp_path, capsys):
     assert [f["bound"] for f in free] == ["inner", "outer"]
     assert free[0]["area"] <= free[1]["area"]
     assert f"wrote {out}" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("kmax", [2.6, 3.0, 8.0])
+def test_well_conditioned_cells_are_those_of_every_node_evaluated(kmax):
+    """The blocks decided by certified bounds give the cells of evaluating every node
+    of the grid independently (the condition number from this file's Jacobians)."""
+    import shapely
+
+    from hexdesign.design.choice import well_conditioned
+
+    problem = hexdesign.load_problem(EXAMPLES / "demo.yaml")
+    region = hexdesign.allowable_region(problem).common
+    grid = 24
+    found, lowest = well_conditioned(problem, region, kmax, grid=grid)
+    x0, y0, x1, y1 = region.bounds
+    xs, ys = np.linspace(x0, x1, grid + 1), np.linspace(y0, y1, grid + 1)
+    kappa = np.array([[_neutral_condition(problem, x, y) for y in ys] for x in xs])
+    good = kappa <= kmax
+    cells = good[:-1, :-1] & good[1:, :-1] & good[:-1, 1:] & good[1:, 1:]
+    i, j = np.nonzero(cells)
+    boxes = shapely.box(xs[i], ys[j], xs[i + 1], ys[j + 1])
+    expected = shapely.intersection(region, shapely.union_all(boxes))
+    assert expected.area > 0.0
+    assert shapely.symmetric_difference(found, expected).area <= 1e-9 * region.area
+    assert lowest == kmax
+
+
+def test_well_conditioned_names_the_lowest_when_nothing_is_good():
+    from hexdesign.design.choice import well_conditioned
+
+    problem = hexdesign.load_problem(EXAMPLES / "demo.yaml")
+    region = hexdesign.allowable_region(problem).common
+    grid = 12
+    found, lowest = well_conditioned(problem, region, 1.5, grid=grid)
+    assert found.is_empty
+    x0, y0, x1, y1 = region.bounds
+    nodes = [(x, y) for x in np.linspace(x0, x1, grid + 1) for y in np.linspace(y0, y1, grid + 1)]
+    inside = [(x, y) for x, y in nodes if region.covers(shapely_point(x, y))]
+    expected = min(_neutral_condition(problem, x, y) for x, y in inside)
+    assert lowest == pytest.approx(expected, rel=1e-9)
+    assert lowest > 1.5
+
+
+def shapely_point(x, y):
+    import shapely
+
+    return shapely.Point(x, y)
+
+
+def _neutral_condition(problem, R1, r1):
+    """The worst condition number at the choice's sampled poses, moment columns divided
+    by the neutral length (|R1| + |r1|) / 2; inf where singular or degenerate."""
+    from hexdesign.design.choice import CONDITION_SAMPLES
+
+    length = (abs(R1) + abs(r1)) / 2
+    if length == 0.0:
+        return np.inf
+    scaled, _, _ = _jacobians(problem, R1, r1, CONDITION_SAMPLES, length)
+    if not np.all(np.isfinite(scaled)):
+        return np.inf
+    sv = np.linalg.svd(scaled, compute_uv=False)
+    if np.any(sv[:, -1] <= 1e-12 * sv[:, 0]):
+        return np.inf
+    return float(np.max(sv[:, 0] / sv[:, -1]))

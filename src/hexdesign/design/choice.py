@@ -779,7 +779,9 @@ def _lean_conditioned(
         for di in (0, 1):
             for dj in (0, 1):
                 need[di : di + CONDITION_GRID, dj : dj + CONDITION_GRID] |= near
-        _classify_nodes(problem, xs, ys, need & (known == 0), known, req, pose_set)
+        _classify_nodes(
+            problem, xs, ys, need & (known == 0), known, req.max_condition, req.length, pose_set
+        )
         good = (known[:-1, :-1] == 1) & (known[1:, :-1] == 1) & (known[:-1, 1:] == 1)
         good &= known[1:, 1:] == 1
         bad = near & ~good
@@ -800,18 +802,19 @@ def _classify_nodes(
     ys: np.ndarray,
     need: np.ndarray,
     known: np.ndarray,
-    req: Requirements,
+    kmax: float,
+    length: float | None,
     pose_set: Any,
+    *,
+    size: int = 4,
 ) -> None:
     """Mark the ``need``-ed grid nodes good (1) or bad (-1) in ``known``, as
-    ``criterion_values(...) <= max_condition`` does: blocks of nodes decided by
-    :func:`condition_bounds`, split down to 3 x 3 nodes, the rest evaluated."""
+    ``criterion_values(...) <= kmax`` does at the poses ``pose_set``: blocks of
+    ``size`` cells a side decided by :func:`condition_bounds`, split down to 3 x 3
+    nodes, the rest evaluated."""
     from hexdesign.design.indices import condition_bounds, criterion_values
 
-    kmax = req.max_condition
-    assert kmax is not None
     n = len(xs) - 1
-    size = 4
     blocks = [(i, j) for i in range(0, n, size) for j in range(0, n, size)]
     evaluate: list[tuple[int, int, int, int]] = []
     if size < 2:
@@ -825,7 +828,7 @@ def _classify_nodes(
         centres = np.column_stack([(box[:, 0] + box[:, 1]) / 2, (box[:, 2] + box[:, 3]) / 2])
         halves = np.column_stack([(box[:, 1] - box[:, 0]) / 2, (box[:, 3] - box[:, 2]) / 2])
         low, high = condition_bounds(
-            problem, centres, halves, characteristic_length=req.length, pose_set=pose_set
+            problem, centres, halves, characteristic_length=length, pose_set=pose_set
         )
         blocks = []
         for (a, b, c, d), lo, hi in zip(spans, low, high, strict=True):
@@ -851,7 +854,7 @@ def _classify_nodes(
             problem,
             nodes,
             np.zeros_like(nodes),
-            characteristic_length=req.length,
+            characteristic_length=length,
             pose_set=pose_set,
         )
         known[i, j] = np.where(
@@ -864,8 +867,8 @@ def _classify_nodes(
             problem,
             np.column_stack([xs[i], ys[j]]),
             "dexterity",
-            characteristic_length=req.length,
-            samples=CONDITION_SAMPLES,
+            characteristic_length=length,
+            pose_set=pose_set,
         )
         known[i, j] = np.where(kappa <= kmax, 1, -1)
 
@@ -974,29 +977,52 @@ def well_conditioned(
     the region's box whose four corners have a worst condition number (over the
     trajectories sampled at ``samples`` lambdas a segment, moment columns divided
     by ``length``, default the neutral length) of at most ``max_condition``.
+    Only the nodes of cells that meet the region count; blocks of them are decided
+    at once by :func:`hexdesign.design.indices.condition_bounds` (certified at the
+    same sampled poses, so the cells are those of evaluating every node).
 
     Returns
     -------
-    (geometry, lowest worst condition number over the grid's nodes in the region)
+    (geometry, lowest)
+        ``lowest`` is the lowest worst condition number over the grid's nodes in
+        the region when the geometry is empty (every such node evaluated then);
+        otherwise ``max_condition`` itself (the region holds designs within it).
     """
-    from hexdesign.design.indices import criterion_values
+    from hexdesign.design.indices import criterion_values, poses
     from hexdesign.sets.geoms import polygonal
 
     x0, y0, x1, y1 = region.bounds
     xs, ys = np.linspace(x0, x1, grid + 1), np.linspace(y0, y1, grid + 1)
+    gx, gy = np.meshgrid(xs[:-1], ys[:-1], indexing="ij")
+    cells = shapely.box(gx, gy, gx + np.diff(xs)[:, None], gy + np.diff(ys)[None, :])
+    shapely.prepare(region)
+    near = shapely.intersects(region, cells)  # (grid, grid)
+    need = np.zeros((grid + 1, grid + 1), bool)
+    for di in (0, 1):
+        for dj in (0, 1):
+            need[di : di + grid, dj : dj + grid] |= near
+    known = np.zeros(need.shape, np.int8)  # 0 unknown, 1 good, -1 bad
+    pose_set = poses(problem, samples=samples)
+    _classify_nodes(problem, xs, ys, need, known, max_condition, length, pose_set)
+    good = known == 1
+    keep = near & good[:-1, :-1] & good[1:, :-1] & good[:-1, 1:] & good[1:, 1:]
+    i, j = np.nonzero(keep)
+    union = shapely.union_all(cells[i, j]) if len(i) else shapely.Polygon()
+    found = polygonal(shapely.intersection(region, union))
+    if not found.is_empty and found.area > 0.0:
+        return found, float(max_condition)
     gx, gy = np.meshgrid(xs, ys, indexing="ij")
-    nodes = np.column_stack([gx.ravel(), gy.ravel()])
+    inside = shapely.contains_xy(region, gx, gy)
+    if not inside.any():
+        return found, math.inf
     kappa = criterion_values(
-        problem, nodes, "dexterity", characteristic_length=length, samples=samples
-    ).reshape(grid + 1, grid + 1)
-    good = kappa <= max_condition
-    cells = good[:-1, :-1] & good[1:, :-1] & good[:-1, 1:] & good[1:, 1:]
-    i, j = np.nonzero(cells)
-    boxes = shapely.box(xs[i], ys[j], xs[i + 1], ys[j + 1])
-    inside = shapely.contains_xy(region, nodes[:, 0], nodes[:, 1]).reshape(kappa.shape)
-    lowest = float(np.min(kappa[inside])) if inside.any() else math.inf
-    union = shapely.union_all(boxes) if len(boxes) else shapely.Polygon()
-    return polygonal(shapely.intersection(region, union)), lowest
+        problem,
+        np.column_stack([gx[inside], gy[inside]]),
+        "dexterity",
+        characteristic_length=length,
+        pose_set=pose_set,
+    )
+    return found, float(np.min(kappa))
 
 
 def _choose(
