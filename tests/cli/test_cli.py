@@ -253,3 +253,20 @@ def test_check_says_what_negative_radii_are(capsys):
     out = capsys.readouterr().out
     assert "VALID" in out and "Figure 7 convention" in out
     assert "R1 -> 31.8 with alpha + 180 and r1 -> 8.2 with beta + 180" in out
+
+
+def test_a_reader_that_leaves_early_stops_it_quietly_with_141():
+    """`hexdesign ... | head`: no "Broken pipe" error, the SIGPIPE exit code."""
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "hexdesign", "examples", "demo"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()  # before it writes anything: its first write meets EPIPE
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=60) == 141
+    assert err == ""

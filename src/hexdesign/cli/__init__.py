@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from collections.abc import Callable, Sequence
 
@@ -21,6 +22,7 @@ from hexdesign.cli.common import (
     EXIT_BUG,
     EXIT_INVALID,
     EXIT_OK,
+    EXIT_PIPE,
     EXIT_USAGE,
     Parser,
     UsageError,
@@ -79,6 +81,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         return handler(args)
     except SystemExit as exc:  # --help and --version
         return int(exc.code or 0)
+    except BrokenPipeError:
+        # The reader left (`hexdesign design p.yaml | head`): no message, and no
+        # second error when Python flushes stdout at exit; the code a program
+        # stopped by SIGPIPE has.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+        return EXIT_PIPE
     except UsageError as exc:
         print_error(str(exc), debug)
         return EXIT_USAGE

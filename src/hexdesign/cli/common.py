@@ -24,6 +24,7 @@ __all__ = [
     "EXIT_BUG",
     "EXIT_INVALID",
     "EXIT_OK",
+    "EXIT_PIPE",
     "EXIT_USAGE",
     "MAX_MESSAGE",
     "STDIN",
@@ -49,6 +50,10 @@ EXIT_OK, EXIT_INVALID, EXIT_USAGE = 0, 1, 2
 #: Exit code when a chosen design fails its independent check (a bug in hexdesign),
 #: or an internal error.
 EXIT_BUG = 3
+
+#: Exit code when the reader of standard output closed it (``| head``): 128 + SIGPIPE,
+#: as for a program the signal stops; nothing is printed.
+EXIT_PIPE = 141
 
 DEMO_EXAMPLE = "demo"
 
