@@ -36,6 +36,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+#: Debian's chromium (``.ci/run`` installs it) and the flags it runs headless with,
+#: offline; the browser tests (tests/conftest.py) use the same.
 CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = [
     "--headless",

@@ -14,6 +14,7 @@ from typing import Any
 
 import matplotlib
 import pytest
+from benchmarks.explore import CHROMIUM, CHROMIUM_ARGS
 from hypothesis import settings
 
 matplotlib.use("Agg")
@@ -49,17 +50,7 @@ def examples_dir() -> Path:
 # One chromium for the whole session, shared by every browser test (the explorer's page,
 # the study report): Playwright's sync API cannot start twice in one process.
 
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
+# Debian's chromium and its headless flags: benchmarks.explore's (CHROMIUM, CHROMIUM_ARGS).
 
 
 def _browser_skip_reason() -> str | None:
