@@ -142,12 +142,33 @@ def turning_kinds(
             _kinds(problem, grids, near, eps, "inner"), dict.fromkeys(boxes, leg_box), scale
         )
         inner = _united(coarse, fine, scale)
-    outer = _kinds(problem, grids, window, eps, "outer")
+    outer = _outer_kinds(problem, grids, boxes, window, eps)
     links = None
     if problem.interference is not None:  # its own node poses and margin
         links = interference_bounds(problem, window, eps)
         inner["interference"], outer["interference"] = links.inner, links.outer
     return TurningKinds(inner, outer, tuple(grids["length"]), links)
+
+
+def _outer_kinds(
+    problem: Problem,
+    grids: dict[str, list[Grid]],
+    boxes: dict[str, FloatArray],
+    window: Window,
+    eps: float,
+) -> dict[str, KindRegion]:
+    """The kinds' outer sets at the final sample poses, each drawn within its legs' boxes.
+
+    Every design that meets a kind at every pose lies in that kind's outer sets of the
+    first cells (a subset of the poses), so within ``boxes[kind]``: nothing it may hold
+    lies outside their hull, and the sets there are smaller (less to cut).
+    """
+    out = {}
+    for name, make in (("length", length_region), ("joints", joint_region)):
+        if name in boxes:
+            kind = make(problem, grids[name], _hull(boxes[name], window), eps, "outer")
+            out[name] = replace(kind, window=window)
+    return out
 
 
 def _hull(boxes: FloatArray, window: Window) -> Window:
