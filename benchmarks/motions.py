@@ -9,7 +9,13 @@ about all three axes (pivot: the driver's head, 1 m above the platform) with
   are computed inside; the gap between them is printed, relative to the window),
   with the default node budget ``hexdesign.motions.MAX_NODES``.
 * **the (time, gap) curve**: the same at other node budgets (CPU seconds: other
-  work on the machine does not count), for the refinement's cost of precision.
+  work on the machine does not count; the sample rotations reached; the gap and the
+  error bound), for the refinement's cost of precision.
+* **the target**: the issue asks for an *error bound* of 1e-4 of the window, and
+  ``Regions.error_bound = eps + gap + snap terms`` with ``eps = tolerance * size``:
+  at ``tolerance=1e-4`` it cannot be under 1e-4 whatever the gap, so the target is
+  also measured at ``tolerance=2e-5`` (the polygons then leave a band of up to
+  ``5e-5``, so the margins' part of the gap must be under about ``3e-5``).
 * **check**: ``check_design`` of one design of the inner region (median of runs).
 * **sampled brute force of equal guarantee**: a sampled check certifies a margin
   only through a Lipschitz bound: poses spaced ``delta`` apart leave
@@ -65,6 +71,19 @@ def _pose_cost(problem, n: int = 200_000) -> float:
     return _median_time(run, 3) / n
 
 
+def _region(problem, tolerance: float):
+    """The inner region from scratch: (regions, CPU seconds, sample rotations reached)."""
+    import hexdesign
+    from hexdesign.regions import _cached_turning
+
+    _cached_turning.cache_clear()
+    c = time.process_time()
+    r = hexdesign.allowable_region(problem, tolerance=tolerance, bound="inner")
+    cpu = time.process_time() - c
+    turning = _cached_turning(problem, r.window.bounds, tolerance * r.window.size)
+    return r, cpu, turning.nodes
+
+
 def main() -> None:
     import os
 
@@ -78,33 +97,44 @@ def main() -> None:
     tolerance = 1e-4
     print(f"load average {os.getloadavg()[0]:.2f}")
     print("motion base, +-12 deg on 3 axes, heave +-0.1 m, 6 legs, lengths and cones")
+    hexdesign.allowable_region(problem, tolerance=1e-2, bound="inner")  # imports, outside the times
     budget = build.MAX_NODES
-    for nodes in (1000, 2000, budget, 4000):
+    for nodes in (1000, 2000, budget, 4000, 8000):
         build.MAX_NODES = nodes
-        _cached_turning.cache_clear()
-        c = time.process_time()
-        r = hexdesign.allowable_region(problem, tolerance=tolerance, bound="inner")
-        cpu = time.process_time() - c
+        r, cpu, reached = _region(problem, tolerance)
         print(
-            f"  budget {nodes:5d} nodes: {cpu:.2f} s CPU, gap {r.gap / r.window.size:.2e} of the window"
+            f"  budget {nodes:5d} nodes: {cpu:5.2f} s CPU, {reached:5d} rotations, "
+            f"gap {r.gap / r.window.size:.2e}, error bound {r.error_bound / r.window.size:.2e}"
+            " of the window"
         )
     build.MAX_NODES = budget
     _cached_turning.cache_clear()
     t = time.perf_counter()
+    c = time.process_time()
     inner = hexdesign.allowable_region(problem, tolerance=tolerance, bound="inner")
     t_region = time.perf_counter() - t
+    cpu_region = time.process_time() - c
     size = inner.window.size
     print(
-        f"region (inner, tolerance {tolerance:g}, budget {budget} nodes): {t_region:.2f} s "
-        "(one run, wall; target 2 s)"
+        f"region (inner, tolerance {tolerance:g}, budget {budget} nodes): {t_region:.2f} s wall, "
+        f"{cpu_region:.2f} s CPU (one run; target 2 s)"
     )
     print(
         f"  window size {size:.4g} m, gap inner/outer {inner.gap:.3g} m = {inner.gap / size:.2e} of the window"
     )
     print(
-        f"  error bound {inner.error_bound:.3g} m = {inner.error_bound / size:.2e} of the window (target 1e-4)"
+        f"  error bound {inner.error_bound:.3g} m = {inner.error_bound / size:.2e} of the window "
+        f"(target 1e-4; it is at least the tolerance, {tolerance:g})"
     )
     print(f"  inner area {inner.area:.4g} m^2")
+    fine = 2e-5
+    r, cpu, reached = _region(problem, fine)
+    met = "met" if r.error_bound <= 1e-4 * r.window.size and cpu <= 2.0 else "not met"
+    print(
+        f"target: tolerance {fine:g}, budget {budget}: {cpu:.2f} s CPU, {reached} rotations, "
+        f"gap {r.gap / r.window.size:.2e}, error bound {r.error_bound / r.window.size:.2e} "
+        f"of the window: {met}"
+    )
     point = inner.common.representative_point()
     R1, r1 = point.x, point.y
     verdict = check_design(problem, R1, r1)
