@@ -102,6 +102,14 @@ class StackedGeometry:
         Every path point (the ends of every segment, each once) and its trajectory.
     starts, ends, segment_traj : (n_segments, 3), (n_segments, 3), (n_segments,)
         Every segment of positive length (above rounding) and its trajectory.
+    convex_groups : (n_trajectories,) or None
+        Optional group labels: the trajectories of one group share a rotation and
+        their paths are the edges (or the one point) of one convex set of centres
+        (a translation box at one rotation, for motions that turn). Every leg's
+        minimal-length forbidden set over a group is then convex (the designs whose
+        leg vector comes within ``rho_min`` of a convex set of centres: an affine
+        preimage of a convex set), which the leg-length kind uses to replace the
+        union of the group's pieces by their convex hull. None: no such grouping.
     cache
         Arrays derived from the others that several steps need (the default window
         and the leg-length kind both use the maximal ellipses): computed once, by
@@ -115,6 +123,7 @@ class StackedGeometry:
     starts: FloatArray
     ends: FloatArray
     segment_traj: NDArray[np.intp]
+    convex_groups: NDArray[np.intp] | None = None
     cache: dict[Any, Any] = field(default_factory=dict, compare=False, repr=False)
 
 

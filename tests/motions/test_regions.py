@@ -186,3 +186,40 @@ def test_random_problems_inner_is_safe(spread, angles, pivot, heave) -> None:
 @given(**_RANDOM)
 def test_random_problems_inner_is_safe_long(spread, angles, pivot, heave) -> None:
     _random_inner_is_safe(spread, angles, pivot, heave)
+
+
+@pytest.mark.parametrize("bound", ["inner", "outer"])
+def test_convex_hulls_of_a_nodes_minimal_pieces_change_no_set_beyond_eps(bound, monkeypatch):
+    """Each node's minimal-length pieces are replaced by their convex hull (the node's
+    forbidden set is convex): the sets are those of the plain union, up to the
+    polygons' eps, and never larger (the hull holds the union)."""
+    from dataclasses import replace
+
+    from hexdesign.motions import sample_geometry
+    from hexdesign.motions import sets as motion_sets
+    from hexdesign.motions.poses import grid, turning_motions
+    from hexdesign.regions import default_window
+
+    box = {"x": [-1.5, 1.5], "y": [-1, 1], "z": [-2, 2]}
+    # rho_min 34: the minimal length binds (leg 2's set is 0.56 of its set without it).
+    problem = lengths_problem(legs=legs(34.0, 46.0), workspaces=[workspace(translation=box)])
+    g = grid(problem, turning_motions(problem)[0], 3, (60.0, 60.0))
+    window = default_window(problem, sample_geometry(problem)).bounds
+    eps = 1e-4 * max(window[2] - window[0], window[3] - window[1])
+    hulls = motion_sets.length_region(problem, [g], window, eps, bound)
+    free = replace(problem, legs=tuple(replace(leg, rho_min=0.0) for leg in problem.legs))
+    no_min = motion_sets.length_region(free, [g], window, eps, bound)
+    assert hulls.legs[1].area < 0.7 * no_min.legs[1].area
+    plain = motion_sets.pose_geometry
+    monkeypatch.setattr(
+        motion_sets,
+        "pose_geometry",
+        lambda *a: (lambda geo, names: (replace(geo, convex_groups=None), names))(*plain(*a)),
+    )
+    union = motion_sets.length_region(problem, [g], window, eps, bound)
+    for with_hulls, without in zip(hulls.legs, union.legs, strict=True):
+        assert with_hulls.area > 0.0
+        assert with_hulls.difference(without).area <= 1e-9 * without.area
+        lost = without.difference(with_hulls)
+        if not lost.is_empty:
+            assert lost.buffer(-2.0 * eps).is_empty

@@ -282,6 +282,7 @@ def _minimal_pieces(
     keep = ends.meets_boxes(boxes[end_leg])
     polys = [ends.take(keep).polygons(ctx.window, ctx.eps, bound)]
     owner = [end_leg[keep]]
+    traj = [np.tile(geo.point_traj[rows], n_legs)[keep]]
     if n_seg:
         G, S, rows_kept = _segment_sets(geo, rho_min, ctx, boxes)
         seg_leg = rows_kept // n_seg
@@ -294,10 +295,32 @@ def _minimal_pieces(
         gs[live] = shapely.intersection(g[live], s[live])
         polys.append(gs)
         owner.append(seg_leg[idx])
+        traj.append(geo.segment_traj[rows_kept[idx] % n_seg])
     allp = np.concatenate(polys)
     own = np.concatenate(owner)
     nonempty = ~shapely.is_empty(allp)
+    if geo.convex_groups is not None:
+        groups = geo.convex_groups[np.concatenate(traj)]
+        return [_convex_hulls(allp[m], groups[m]) for m in (own == i for i in range(n_legs))]
     return [allp[(own == i) & nonempty] for i in range(n_legs)]
+
+
+def _convex_hulls(pieces: NDArray[np.object_], groups: NDArray[np.intp]) -> NDArray[np.object_]:
+    """The convex hull of each group's pieces (the groups of ``geometry.convex_groups``).
+
+    A group's exact forbidden set is convex and holds its pieces, so the hull of
+    inscribed pieces lies in it, and the hull of circumscribed ones (each within
+    ``eps`` of it) within ``eps`` of it: the bound and the error of the pieces hold
+    for the hull, which is one polygon a group instead of up to twenty.
+    """
+    keep = ~shapely.is_empty(pieces)
+    if not keep.any():
+        return np.empty(0, dtype=object)
+    _, label = np.unique(groups[keep], return_inverse=True)
+    order = np.argsort(label, kind="stable")
+    bags = shapely.geometrycollections(pieces[keep][order], indices=label[order])
+    hulls = np.asarray(shapely.convex_hull(bags), dtype=object)
+    return hulls[shapely.get_type_id(hulls) == 3]  # polygons (points and lines have no area)
 
 
 def _why_empty(ctx: Context, leg: int) -> str:

@@ -62,14 +62,20 @@ def pose_geometry(problem: Problem, grids: list[Grid]) -> tuple[StackedGeometry,
     """Every node of every grid, with its translation box's edges as segments.
 
     One trajectory per (node, edge); a box of one point gives one point per node.
+    The trajectories of a node form one of the geometry's ``convex_groups``.
     """
     rotations: list[FloatArray] = []
     starts: list[FloatArray] = []
     ends: list[FloatArray] = []
     names: list[str] = []
+    groups: list[NDArray[np.intp]] = []
+    offset = 0
     for g in grids:
         s, e = g.edges()
         n_nodes = len(g.rotations)
+        # A node's edges: one rotation, the edges of one box of centres (convex).
+        groups.append(offset + np.repeat(np.arange(n_nodes), len(s)))
+        offset += n_nodes
         rotations.append(np.repeat(g.rotations, len(s), axis=0))
         starts.append((g.centres[:, None, :] + s[None]).reshape(-1, 3))
         ends.append((g.centres[:, None, :] + e[None]).reshape(-1, 3))
@@ -93,6 +99,7 @@ def pose_geometry(problem: Problem, grids: list[Grid]) -> tuple[StackedGeometry,
         m1[moving],
         m2[moving],
         np.flatnonzero(moving),
+        convex_groups=np.concatenate(groups),
     )
     return geo, names
 
