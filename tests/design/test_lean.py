@@ -20,7 +20,7 @@ import shapely
 
 import hexdesign
 from hexdesign.design.choice import Requirements, best_design, design_parts
-from hexdesign.design.indices import condition_bounds, criterion_values
+from hexdesign.design.indices import condition_bounds, condition_classes, criterion_values
 from hexdesign.design.singularity import FreeCertifier, singularity_free_region
 from hexdesign.model.loading import example_problem, parse_problem, problem_to_dict
 
@@ -155,6 +155,40 @@ def test_condition_bounds_hold_over_their_boxes(length):
                 problem, pts, "dexterity", characteristic_length=length, samples=9
             )
             assert np.all(kappa >= lo * (1 - 1e-9)) and np.all(kappa <= hi * (1 + 1e-9))
+
+
+@pytest.mark.parametrize("length, kmax", [(None, 25.0), (None, 6.0), (150.0, 25.0)])
+def test_condition_classes_decide_as_the_bounds_do(length, kmax):
+    """The eigenvalue-free decisions: never wrong (sampled designs of each decided box
+    are on the decided side), never against the bounds, and missing only where the
+    bounds are within about 1 % of the threshold."""
+    rng = np.random.default_rng(5)
+    for problem in (example_problem("demo"), _demo_variant(600.0, -20.0)):
+        centres = np.column_stack([rng.uniform(-40, 480, 240), rng.uniform(-5, 480, 240)])
+        centres[:60, 1] = rng.uniform(-2.0, 30.0, 60)  # near r1 = 0
+        halves = rng.uniform(0.0, 20.0, (240, 2))
+        halves[:90] = 0.0  # points
+        classes = condition_classes(
+            problem, centres, halves, kmax, characteristic_length=length, samples=9
+        )
+        low, high = condition_bounds(
+            problem, centres, halves, characteristic_length=length, samples=9
+        )
+        old = np.where(high <= kmax * (1 - 1e-9), 1, np.where(low >= kmax * (1 + 1e-9), -1, 0))
+        assert not np.any(classes * old == -1)
+        missing = (old != 0) & (classes == 0)
+        assert missing.sum() <= 0.02 * len(classes)
+        near = np.where(old == 1, high / kmax, kmax / np.where(low > 0, low, 1e-300))
+        assert np.all(near[missing] > 0.97)  # the bound was within 3 % of the threshold
+        assert (classes == 1).sum() >= 30 and (classes == -1).sum() >= 30
+        for c, h, decided in zip(centres, halves, classes, strict=True):
+            if not decided:
+                continue
+            pts = np.concatenate([c + rng.uniform(-1.0, 1.0, (12, 2)) * h, [c]])
+            kappa = criterion_values(
+                problem, pts, "dexterity", characteristic_length=length, samples=9
+            )
+            assert np.all(kappa <= kmax) if decided == 1 else np.all(kappa >= kmax)
 
 
 def test_condition_bounds_of_a_point_are_its_value():

@@ -806,7 +806,7 @@ def _classify_nodes(
     """Mark the ``need``-ed grid nodes good (1) or bad (-1) in ``known``, as
     ``criterion_values(...) <= max_condition`` does: blocks of nodes decided by
     :func:`condition_bounds`, split down to 3 x 3 nodes, the rest evaluated."""
-    from hexdesign.design.indices import condition_bounds, criterion_values
+    from hexdesign.design.indices import condition_classes, criterion_values
 
     kmax = req.max_condition
     assert kmax is not None
@@ -824,16 +824,14 @@ def _classify_nodes(
         box = np.array([[xs[a], xs[b], ys[c], ys[d]] for a, b, c, d in spans])
         centres = np.column_stack([(box[:, 0] + box[:, 1]) / 2, (box[:, 2] + box[:, 3]) / 2])
         halves = np.column_stack([(box[:, 1] - box[:, 0]) / 2, (box[:, 3] - box[:, 2]) / 2])
-        low, high = condition_bounds(
-            problem, centres, halves, characteristic_length=req.length, pose_set=pose_set
+        classes = condition_classes(
+            problem, centres, halves, kmax, characteristic_length=req.length, pose_set=pose_set
         )
         blocks = []
-        for (a, b, c, d), lo, hi in zip(spans, low, high, strict=True):
+        for (a, b, c, d), decided in zip(spans, classes, strict=True):
             sl = (slice(a, b + 1), slice(c, d + 1))
-            if hi <= kmax * (1.0 - 1e-9):
-                known[sl] = np.where(need[sl], 1, known[sl])
-            elif lo >= kmax * (1.0 + 1e-9):
-                known[sl] = np.where(need[sl], -1, known[sl])
+            if decided:
+                known[sl] = np.where(need[sl], decided, known[sl])
             elif size > 2:
                 half = size // 2
                 blocks += [(a, c), (a + half, c), (a, c + half), (a + half, c + half)]
@@ -847,15 +845,13 @@ def _classify_nodes(
     i, j = np.nonzero(todo)
     if len(i):  # the nodes' own values, by the bounds of boxes of no size first
         nodes = np.column_stack([xs[i], ys[j]])
-        low, high = condition_bounds(
+        known[i, j] = condition_classes(
             problem,
             nodes,
             np.zeros_like(nodes),
+            kmax,
             characteristic_length=req.length,
             pose_set=pose_set,
-        )
-        known[i, j] = np.where(
-            high <= kmax * (1.0 - 1e-9), 1, np.where(low >= kmax * (1.0 + 1e-9), -1, 0)
         )
         close = known[i, j] == 0
         i, j = i[close], j[close]
@@ -884,36 +880,37 @@ def _conditioned_disc(
     requirement's over the disc: boxes covering it, split where the bound is too loose
     (up to ``depth`` times, ``most`` boxes at once). False at once when the disc's
     centre or a point of its circle is certainly above it."""
-    from hexdesign.design.indices import condition_bounds
+    from hexdesign.design.indices import condition_classes
 
     kmax = req.max_condition
     assert kmax is not None
     angles = np.linspace(0.0, 2.0 * np.pi, 16, endpoint=False)
     probe = np.array(centre) + radius * np.column_stack([np.cos(angles), np.sin(angles)])
     probe = np.concatenate([[centre], probe])
-    low, _ = condition_bounds(
+    decided = condition_classes(
         problem,
         probe,
         np.zeros_like(probe),
+        kmax,
         characteristic_length=req.length,
         pose_set=pose_set,
     )
-    if np.any(low >= kmax * (1.0 + 1e-9)):
+    if np.any(decided == -1):
         return False
-    limit = kmax * (1.0 - 1e-9)  # against rounding of the sampled values
     boxes = np.array([centre], float)
     half = radius
     for _ in range(depth + 1):
-        low, high = condition_bounds(
+        decided = condition_classes(
             problem,
             boxes,
             np.full_like(boxes, half),
+            kmax,
             characteristic_length=req.length,
             pose_set=pose_set,
         )
-        if np.any(low >= kmax * (1.0 + 1e-9)):
+        if np.any(decided == -1):
             return False
-        todo = boxes[~(high <= limit)]
+        todo = boxes[decided != 1]
         if not len(todo):
             return True
         half /= 2.0
@@ -924,7 +921,6 @@ def _conditioned_disc(
         boxes = boxes[np.hypot(gap[:, 0], gap[:, 1]) <= radius]
         if len(boxes) > most:
             return False
-    return False
     return False
 
 

@@ -83,6 +83,7 @@ __all__ = [
     "Load",
     "Poses",
     "condition_bounds",
+    "condition_classes",
     "criterion_values",
     "evaluate",
     "neutral_length",
@@ -451,7 +452,27 @@ def condition_bounds(
     if n == 0 or len(ps.centre) == 0:
         return np.ones(n), np.ones(n) if len(ps.centre) == 0 else np.full(n, np.inf)
     k0, dk, ok = _moment_scale_range(x, h, characteristic_length)
-    # The leg vectors and J_L at the centres.
+    u, mom, rho = _leg_rows(ps, x)
+    jac = np.concatenate([u, k0[:, None, None, None] * mom], axis=-1)
+    eig = np.linalg.eigvalsh(np.swapaxes(jac, -1, -2) @ jac)  # (n, P, 6), ascending
+    top = eig[..., -1]
+    smax = np.sqrt(top * (1.0 + 1e-12))
+    smin = np.sqrt(np.maximum(eig[..., 0] - 1e-12 * top, 0.0))
+    smin_hi = np.sqrt(np.maximum(eig[..., 0] + 1e-12 * top, 0.0))
+    smax_lo = np.sqrt(top * (1.0 - 1e-12))
+    du, qn, delta = _row_changes(ps, h, rho, k0, dk)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        upper = np.where(smin > delta, (smax + delta) / (smin - delta), np.inf)
+        lower = np.maximum(smax_lo - delta, 0.0) / (smin_hi + delta)
+    lower = np.maximum(lower, _small_moment_bound(u, mom, du, qn, np.abs(k0) + dk))
+    high = np.max(upper, axis=-1)
+    low = np.max(np.where(np.isnan(lower), 1.0, lower), axis=-1)  # inf: singular throughout
+    high = np.where(ok & np.isfinite(high), high, np.inf)
+    return np.asarray(np.where(ok, np.maximum(low, 1.0), 1.0)), np.asarray(high)
+
+
+def _leg_rows(ps: Poses, x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``u_i``, ``q_i x u_i`` (n, P, L, 3) and ``rho_i`` (n, P, L) at the designs ``x`` (n, 2)."""
     q, a = ps.platform, ps.base  # (P, L, 3), (L, 3)
     s = (
         ps.centre[None, :, None, :]
@@ -462,14 +483,22 @@ def condition_bounds(
     with np.errstate(divide="ignore", invalid="ignore"):
         u = s / rho[..., None]
     u = np.where(np.isfinite(u), u, 0.0)
-    mom = np.cross(q[None], u)  # (n, P, L, 3): the moment block M, rows q_i x u_i
-    jac = np.concatenate([u, k0[:, None, None, None] * mom], axis=-1)
-    eig = np.linalg.eigvalsh(np.swapaxes(jac, -1, -2) @ jac)  # (n, P, 6), ascending
-    top = eig[..., -1]
-    smax = np.sqrt(top * (1.0 + 1e-12))
-    smin = np.sqrt(np.maximum(eig[..., 0] - 1e-12 * top, 0.0))
-    smin_hi = np.sqrt(np.maximum(eig[..., 0] + 1e-12 * top, 0.0))
-    smax_lo = np.sqrt(top * (1.0 - 1e-12))
+    # (n, P, L, 3): the moment block M, rows q_i x u_i (np.cross's own products)
+    mom = np.empty_like(u)
+    for c, (i, j) in enumerate(((1, 2), (2, 0), (0, 1))):
+        mom[..., c] = q[None, ..., i] * u[..., j] - q[None, ..., j] * u[..., i]
+    return u, mom, rho
+
+
+def _row_changes(
+    ps: Poses, h: FloatArray, rho: FloatArray, k0: FloatArray, dk: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """How far the rows of ``J_L`` move over the boxes of half-sides ``h``.
+
+    ``|du_i|`` (n, P, L), ``|q_i|`` (1, P, L) and ``delta`` (n, P), the bound on
+    ``||J_L(x) - J_L(x0)||_2`` (see :func:`condition_bounds`).
+    """
+    q, a = ps.platform, ps.base
     # |ds| <= d sqrt(lambda_max) of the Gram matrix of (a, q).
     aa = np.sum(a * a, axis=-1)[None]  # (1, L)
     qq = np.sum(q * q, axis=-1)  # (P, L)
@@ -486,14 +515,187 @@ def condition_bounds(
     qn = np.sqrt(qq)[None]
     dw = dk[:, None, None] * qn + np.abs(k0)[:, None, None] * qn * du
     delta = np.sqrt(np.sum(du * du + dw * dw, axis=-1))  # (n, P)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        upper = np.where(smin > delta, (smax + delta) / (smin - delta), np.inf)
-        lower = np.maximum(smax_lo - delta, 0.0) / (smin_hi + delta)
-    lower = np.maximum(lower, _small_moment_bound(u, mom, du, qn, np.abs(k0) + dk))
-    high = np.max(upper, axis=-1)
-    low = np.max(np.where(np.isnan(lower), 1.0, lower), axis=-1)  # inf: singular throughout
-    high = np.where(ok & np.isfinite(high), high, np.inf)
-    return np.asarray(np.where(ok, np.maximum(low, 1.0), 1.0)), np.asarray(high)
+    return du, qn, delta
+
+
+def condition_classes(
+    problem: Problem,
+    centres: ArrayLike,
+    half_sides: ArrayLike,
+    max_condition: float,
+    *,
+    characteristic_length: float | None = None,
+    samples: int = DEFAULT_SAMPLES,
+    pose_set: Poses | None = None,
+    margin: float = 1e-9,
+) -> NDArray[np.int8]:
+    """Which boxes are certainly well or badly conditioned: 1, -1 or 0 (undecided), (n,).
+
+    The decision of :func:`condition_bounds` against ``max_condition``, without its
+    eigenvalues: 1 where its upper bound is at most ``max_condition * (1 - margin)``
+    (every design of the box has a sampled worst condition number at most that),
+    -1 where its lower bound is at least ``max_condition * (1 + margin)`` (every
+    design of the box is worse), 0 otherwise. The bounds are the same (Weyl's
+    inequality and the moment block's), each compared with the threshold by a
+    positive-definiteness test of ``J_L^T J_L - t^2 I`` (an ``LDL^T``
+    factorisation vectorised over boxes and poses: a 6 x 6 eigenvalue
+    decomposition per box and pose costs about 20 times more), with
+    ``sigma_max`` from a few power iterations whose upper bound is certified the
+    same way (an eigenvalue decomposition where that fails). The tests are widened
+    by 1e-12 of ``sigma_max^2`` against rounding, as the eigenvalues are. The
+    upper bound of ``sigma_max`` is up to 1 % above it, so a box whose bound is
+    within about 1 % of the threshold can be left undecided where
+    :func:`condition_bounds` decides it: a decision is never wrong, only
+    sometimes missing.
+
+    Parameters are those of :func:`condition_bounds`; ``max_condition`` >= 1.
+
+    Examples
+    --------
+    >>> import hexdesign
+    >>> problem = hexdesign.example_problem("demo")
+    >>> kappa = criterion_values(problem, [(340.0, 220.0)], "dexterity", samples=9)[0]
+    >>> def decide(kmax):
+    ...     return int(condition_classes(problem, [(340.0, 220.0)], [(1.0, 1.0)], kmax, samples=9)[0])
+    >>> decide(1.2 * kappa), decide(0.8 * kappa), decide(kappa)
+    (1, -1, 0)
+    """
+    if not (max_condition >= 1.0):
+        raise ValueError(f"max_condition: expected a number >= 1, got {max_condition!r}")
+    ps = pose_set if pose_set is not None else poses(problem, samples=samples)
+    x = np.asarray(centres, float).reshape(-1, 2)
+    h = np.abs(np.asarray(half_sides, float).reshape(-1, 2))
+    n, n_poses = len(x), len(ps.centre)
+    good_at, bad_at = max_condition * (1.0 - margin), max_condition * (1.0 + margin)
+    if n == 0 or n_poses == 0:  # no pose: a condition number of 1 (condition_bounds)
+        value = 1 if 1.0 <= good_at else (-1 if 1.0 >= bad_at else 0)
+        return np.full(n, value if n_poses == 0 else 0, np.int8)
+    k0, dk, ok = _moment_scale_range(x, h, characteristic_length)
+    u, mom, rho = _leg_rows(ps, x)
+    du, qn, delta = _row_changes(ps, h, rho, k0, dk)
+    shape = (n, n_poses)
+    flat = n * n_poses
+    jac = np.concatenate([u, k0[:, None, None, None] * mom], axis=-1).reshape(flat, -1, 6)
+    stack = _grams(jac)  # (N, 6, 6): J_L^T J_L per box and pose
+    gram = _columns(stack)
+    delta = delta.reshape(flat)
+    with np.errstate(invalid="ignore", over="ignore"):
+        top_lo, top_hi = _top_eigenvalue(stack)
+        # Weyl: kappa <= (smax + delta) / (smin - delta) <= good_at where smin >= t.
+        smax_hi = np.sqrt(top_hi)
+        t = delta + (smax_hi + delta) / good_at
+        good = _positive_definite(gram, t * t + 1e-12 * top_hi)
+        # kappa >= (smax - delta) / (smin + delta) >= bad_at where smin <= t.
+        t = (np.sqrt(top_lo * (1.0 - 1e-12)) - delta) / bad_at - delta
+        finite = np.isfinite(t) & np.isfinite(top_hi)
+        bad = finite & (t > 0.0) & ~_positive_definite(gram, t * t - 1e-12 * top_hi)
+        # The moment block (see _small_moment_bound): kappa >= top / (kbig (sigma_3(M)
+        # + |dM|)) with top = sigma_max(U) - |dU|.
+        d_u = np.sqrt(np.sum(du * du, axis=-1)).reshape(flat)
+        d_m = np.sqrt(np.sum((qn * du) ** 2, axis=-1)).reshape(flat)
+        top = np.sqrt(_rayleigh_top(stack[:, :3, :3]) * (1.0 - 1e-12)) - d_u
+        mgram = _columns(_grams(mom.reshape(flat, -1, 3)))
+        kbig = np.repeat(np.abs(k0) + dk, n_poses)
+        t = top / (kbig * bad_at) - d_m
+        trace = mgram[0, 0] + mgram[1, 1] + mgram[2, 2]
+        finite = np.isfinite(t) & np.isfinite(trace)
+        small = finite & (t > 0.0) & ~_positive_definite(mgram, t * t - 1e-12 * trace)
+        bad |= (top > 0.0) & ((kbig == 0.0) | small)
+    good_box = ok & np.all(good.reshape(shape), axis=1)
+    bad_box = ok & np.any(bad.reshape(shape), axis=1)
+    return np.where(good_box, 1, np.where(bad_box, -1, 0)).astype(np.int8)
+
+
+def _grams(rows: FloatArray) -> FloatArray:
+    """``A^T A`` of each of N matrices ``A`` (N, m, k), shape (N, k, k)."""
+    return np.ascontiguousarray(np.swapaxes(rows, -1, -2)) @ rows
+
+
+def _positive_definite(gram: FloatArray, shift: FloatArray) -> NDArray[np.bool_]:
+    """Whether ``gram - shift I`` is positive definite, for each of N symmetric matrices.
+
+    ``gram`` is (k, k, N), ``shift`` (N,). An ``LDL^T`` factorisation without
+    pivoting (Cholesky's, without the square roots), vectorised over the N
+    matrices: positive definite iff every pivot is positive. In floating point a
+    success means positive definite up to about ``k^2`` units of rounding of the
+    largest entry, and so does a failure the other way; callers widen the shift by
+    more than that. NaN entries fail.
+    """
+    k = gram.shape[0]
+    rows = [[gram[i, j] - shift if i == j else gram[i, j] for j in range(i + 1)] for i in range(k)]
+    ok = np.ones(gram.shape[-1], bool)
+    for j in range(k):
+        pivot = rows[j][j]
+        ok &= pivot > 0.0
+        if j + 1 == k:
+            break
+        inverse = 1.0 / np.where(pivot > 0.0, pivot, 1.0)
+        for i in range(j + 1, k):
+            factor = rows[i][j] * inverse
+            for c in range(j + 1, i + 1):
+                rows[i][c] = rows[i][c] - factor * rows[c][j]
+    return ok
+
+
+def _top_eigenvalue(stack: FloatArray, *, slack: float = 1e-2) -> tuple[FloatArray, FloatArray]:
+    """Bounds ``(low, high)`` on the largest eigenvalue of each of N symmetric PSD matrices.
+
+    ``stack`` is (N, k, k). ``low`` is the Rayleigh quotient of ``G^24 e_j``
+    (``G^8`` by squaring, scaled by its trace; ``j`` the largest diagonal entry of
+    ``G^8``); ``high`` is ``low (1 + slack)``, certified by
+    :func:`_positive_definite` of ``high I - G`` (widened by 1e-12), or the
+    eigenvalue decomposition's largest eigenvalue (widened by 1e-12) where that
+    fails.
+    """
+    trace = np.trace(stack, axis1=1, axis2=2)
+    power = stack / np.where(trace > 0.0, trace, 1.0)[:, None, None]
+    for _ in range(3):
+        power = power @ power
+    # The column of G^8 of largest diagonal: its Rayleigh quotient under G^8 is at
+    # least lambda_max^8 / k, so the iterations start well inside the top eigenspace.
+    diagonal = np.diagonal(power, axis1=1, axis2=2)
+    v = np.take_along_axis(power, np.argmax(diagonal, axis=1)[:, None, None], axis=2)[..., 0]
+    for _ in range(2):
+        v = np.einsum("nij,nj->ni", power, v)
+        norm = np.sqrt(np.sum(v * v, axis=-1))
+        v = v / np.where(norm > 0.0, norm, 1.0)[:, None]
+    w = np.einsum("nij,nj->ni", stack, v)
+    low = np.sum(v * w, axis=-1) / np.maximum(np.sum(v * v, axis=-1), 1e-300)
+    low = np.maximum(low, 0.0)
+    high = low * (1.0 + slack)
+    sure = _positive_definite(-_columns(stack), -high)
+    high = high * (1.0 + 1e-12)
+    finite = np.isfinite(trace)
+    high[~finite] = np.inf
+    low[~finite] = 0.0
+    redo = ~sure & finite
+    if redo.any():
+        top = np.linalg.eigvalsh(stack[redo])[:, -1]
+        high[redo] = top * (1.0 + 1e-12)
+        low[redo] = np.minimum(low[redo], top)
+    return low, high
+
+
+def _rayleigh_top(stack: FloatArray, iterations: int = 4) -> FloatArray:
+    """A lower bound on the largest eigenvalue of each of N symmetric PSD matrices (N, k, k).
+
+    The Rayleigh quotient of ``G^iterations e_j``, ``j`` the largest diagonal entry
+    (any Rayleigh quotient is at most the largest eigenvalue).
+    """
+    diagonal = np.diagonal(stack, axis1=1, axis2=2)
+    v = np.take_along_axis(stack, np.argmax(diagonal, axis=1)[:, None, None], axis=2)[..., 0]
+    for _ in range(iterations):
+        norm = np.sqrt(np.sum(v * v, axis=-1))
+        v = v / np.where(norm > 0.0, norm, 1.0)[:, None]
+        w = np.einsum("nij,nj->ni", stack, v)
+        v, w = w, v
+    # v = G w with w of norm 1 (or 0)
+    return np.maximum(np.sum(v * w, axis=-1) / np.maximum(np.sum(w * w, axis=-1), 1e-300), 0.0)
+
+
+def _columns(stack: FloatArray) -> FloatArray:
+    """(N, k, k) as a contiguous (k, k, N) array (one entry of every matrix per row)."""
+    return np.ascontiguousarray(np.moveaxis(stack, 0, -1))
 
 
 def _small_moment_bound(
