@@ -11,6 +11,7 @@ an affine map of the design ``(R1, r1)``. Everything else is built on it.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -38,13 +39,29 @@ def matrix_from_euler(seq: str, angles_deg: tuple[float, float, float] | FloatAr
     """Rotation matrix ``base_from_platform`` for Euler angles in degrees.
 
     ``seq`` is scipy's: upper case intrinsic, lower case extrinsic.
-    Returns a (3, 3) array.
+    Returns a (3, 3) array (a new one at each call). One set of three angles is
+    remembered (the last 256 asked for): a study asks for the same few
+    orientations thousands of times, and scipy's conversion costs about 50
+    microseconds.
     """
+    angles = np.asarray(angles_deg, float)
+    if angles.shape != (3,):
+        return _rotation(seq, angles)
+    # keyed by the bytes: -0.0 and 0.0 stay apart, as scipy's results for them may
+    return _cached_rotation(seq, angles.tobytes()).copy()
+
+
+def _rotation(seq: str, angles: FloatArray) -> FloatArray:
     from scipy.spatial.transform import Rotation
 
-    return np.asarray(
-        Rotation.from_euler(seq, np.asarray(angles_deg, float), degrees=True).as_matrix()
-    )
+    return np.asarray(Rotation.from_euler(seq, angles, degrees=True).as_matrix())
+
+
+@functools.lru_cache(maxsize=256)
+def _cached_rotation(seq: str, angles: bytes) -> FloatArray:
+    matrix = _rotation(seq, np.frombuffer(angles, float))
+    matrix.flags.writeable = False
+    return matrix
 
 
 def joint_frame(limit: JointLimit, turn: float) -> FloatArray:

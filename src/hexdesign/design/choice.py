@@ -764,8 +764,7 @@ def _lean_conditioned(
     x0, y0, x1, y1 = box
     xs = np.linspace(x0, x1, CONDITION_GRID + 1)
     ys = np.linspace(y0, y1, CONDITION_GRID + 1)
-    gx, gy = np.meshgrid(xs[:-1], ys[:-1], indexing="ij")
-    cells = shapely.box(gx, gy, gx + np.diff(xs)[:, None], gy + np.diff(ys)[None, :])
+    dx, dy = np.diff(xs), np.diff(ys)
     known = np.zeros((len(xs), len(ys)), np.int8)  # 0 unknown, 1 good, -1 bad
     guess = 0.95 * part.tolerance
     for _ in range(2):
@@ -774,7 +773,15 @@ def _lean_conditioned(
         if zone.is_empty or (free is not None and not free.covers(searched)):
             return None
         shapely.prepare(searched)
-        near = shapely.intersects(searched, cells)  # (G, G): the cells that can cut it
+        # (G, G): the cells that can cut it, among those that meet its bounding box
+        near = np.zeros((CONDITION_GRID, CONDITION_GRID), bool)
+        bx0, by0, bx1, by1 = searched.bounds
+        i = np.nonzero((xs[:-1] <= bx1) & (xs[:-1] + dx >= bx0))[0]
+        j = np.nonzero((ys[:-1] <= by1) & (ys[:-1] + dy >= by0))[0]
+        if len(i) and len(j):
+            gi, gj = np.meshgrid(i, j, indexing="ij")
+            boxes = shapely.box(xs[gi], ys[gj], xs[gi] + dx[gi], ys[gj] + dy[gj])
+            near[gi, gj] = shapely.intersects(searched, boxes)
         need = np.zeros_like(known, bool)
         for di in (0, 1):
             for dj in (0, 1):
@@ -784,7 +791,9 @@ def _lean_conditioned(
         good &= known[1:, 1:] == 1
         bad = near & ~good
         if bad.any():
-            searched = shapely.difference(searched, shapely.union_all(cells[bad]))
+            bi, bj = np.nonzero(bad)
+            cells = shapely.box(xs[bi], ys[bj], xs[bi] + dx[bi], ys[bj] + dy[bj])
+            searched = shapely.difference(searched, shapely.union_all(cells))
         found = design_parts(polygonal(searched))
         if not found:
             return None

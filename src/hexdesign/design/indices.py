@@ -579,7 +579,7 @@ def condition_classes(
     stack = _grams(jac)  # (N, 6, 6): J_L^T J_L per box and pose
     gram = _columns(stack)
     delta = delta.reshape(flat)
-    with np.errstate(invalid="ignore", over="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         top_lo, top_hi = _top_eigenvalue(stack)
         # Weyl: kappa <= (smax + delta) / (smin - delta) <= good_at where smin >= t.
         smax_hi = np.sqrt(top_hi)
@@ -676,7 +676,7 @@ def _top_eigenvalue(stack: FloatArray, *, slack: float = 1e-2) -> tuple[FloatArr
     return low, high
 
 
-def _rayleigh_top(stack: FloatArray, iterations: int = 4) -> FloatArray:
+def _rayleigh_top(stack: FloatArray, iterations: int = 1) -> FloatArray:
     """A lower bound on the largest eigenvalue of each of N symmetric PSD matrices (N, k, k).
 
     The Rayleigh quotient of ``G^iterations e_j``, ``j`` the largest diagonal entry
