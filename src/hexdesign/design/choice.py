@@ -896,40 +896,59 @@ def _conditioned_disc(
     angles = np.linspace(0.0, 2.0 * np.pi, 16, endpoint=False)
     probe = np.array(centre) + radius * np.column_stack([np.cos(angles), np.sin(angles)])
     probe = np.concatenate([[centre], probe])
-    decided = condition_classes(
-        problem,
-        probe,
-        np.zeros_like(probe),
-        kmax,
-        characteristic_length=req.length,
-        pose_set=pose_set,
-    )
-    if np.any(decided == -1):
-        return False
-    boxes = np.array([centre], float)
-    half = radius
-    for _ in range(depth + 1):
-        decided = condition_classes(
-            problem,
-            boxes,
-            np.full_like(boxes, half),
-            kmax,
-            characteristic_length=req.length,
-            pose_set=pose_set,
+    offsets = np.array([[-1.0, -1.0], [1.0, -1.0], [-1.0, 1.0], [1.0, 1.0]])
+
+    def quarters(boxes: np.ndarray, half: float) -> tuple[np.ndarray, np.ndarray]:
+        """The quarters (half-side ``half``) of ``boxes`` that meet the disc, and the
+        index of the box each comes from."""
+        kids = (boxes[:, None, :] + half * offsets[None]).reshape(-1, 2)
+        gap = np.maximum(np.abs(kids - np.asarray(centre)) - half, 0.0)
+        meets = np.hypot(gap[:, 0], gap[:, 1]) <= radius
+        return kids[meets], np.repeat(np.arange(len(boxes)), 4)[meets]
+
+    def classify(points: np.ndarray, halves: np.ndarray) -> np.ndarray:
+        return condition_classes(
+            problem, points, halves, kmax, characteristic_length=req.length, pose_set=pose_set
         )
-        if np.any(decided == -1):
-            return False
-        todo = boxes[decided != 1]
-        if not len(todo):
-            return True
+
+    # The probe and the first levels of boxes in one call (a box's class depends on
+    # that box alone): each level holds every quarter of the level above that meets
+    # the disc; the search below uses those of the undecided boxes, in the same order.
+    boxes, half = np.array([centre], float), radius
+    levels = [(boxes, half, np.zeros(1, np.intp))]
+    while len(levels) < min(3, depth + 1):
         half /= 2.0
-        offsets = half * np.array([[-1.0, -1.0], [1.0, -1.0], [-1.0, 1.0], [1.0, 1.0]])
-        boxes = (todo[:, None, :] + offsets[None]).reshape(-1, 2)
-        # Keep the boxes that meet the disc.
-        gap = np.maximum(np.abs(boxes - np.asarray(centre)) - half, 0.0)
-        boxes = boxes[np.hypot(gap[:, 0], gap[:, 1]) <= radius]
+        boxes, parent = quarters(boxes, half)
+        levels.append((boxes, half, parent))
+    decided = classify(
+        np.concatenate([probe, *(b for b, _, _ in levels)]),
+        np.concatenate([np.zeros_like(probe), *(np.full_like(b, h) for b, h, _ in levels)]),
+    )
+    if np.any(decided[: len(probe)] == -1):
+        return False
+    ends = np.cumsum([len(probe), *(len(b) for b, _, _ in levels)])
+    boxes, half, _ = levels[0]
+    classes = decided[ends[0] : ends[1]]
+    for level in range(depth + 1):
+        if np.any(classes == -1):
+            return False
+        undecided = classes != 1
+        if not undecided.any():
+            return True
+        if level == depth:
+            return False
+        known = level + 1 < len(levels)
+        if known:
+            every, half, parent = levels[level + 1]
+            pick = undecided[parent]
+            boxes, classes = every[pick], decided[ends[level + 1] : ends[level + 2]][pick]
+        else:
+            half /= 2.0
+            boxes, _ = quarters(boxes[undecided], half)
         if len(boxes) > most:
             return False
+        if not known:
+            classes = classify(boxes, np.full_like(boxes, half))
     return False
 
 

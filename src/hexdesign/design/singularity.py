@@ -453,6 +453,9 @@ class FreeCertifier:
             h /= 2
         self.resolution = h
         self._poly = _design_polynomials(problem, window)
+        # Each cell's class depends on the cell alone: remembered across questions,
+        # keyed by (depth, column, row) on the quadtree's grid of that depth.
+        self._known: dict[tuple[int, int, int], bool] = {}
 
     def covers(self, region: shapely.Geometry) -> bool:
         """Whether ``region`` (within the window) lies in the inner free region: True when
@@ -466,6 +469,7 @@ class FreeCertifier:
         poly, h = self._poly, self.window.size / self.initial
         lo = _first_cells(self.window, h)
         bx0, by0, bx1, by1 = clip.bounds
+        depth = 0
         while len(lo):
             near = (lo[:, 0] <= bx1) & (lo[:, 0] + h >= bx0) & (lo[:, 1] <= by1)
             lo = lo[near & (lo[:, 1] + h >= by0)]  # the cells whose box meets clip's box
@@ -473,15 +477,33 @@ class FreeCertifier:
             lo = lo[shapely.intersects(clip, boxes)]
             xs = (np.stack([lo[:, 0], lo[:, 0] + h], axis=-1) - poly.cx) / poly.hx
             ys = (np.stack([lo[:, 1], lo[:, 1] + h], axis=-1) - poly.cy) / poly.hy
-            rest = ~_classify_free(poly, xs, ys)
+            rest = ~self._free_cells(depth, lo, h, xs, ys)
             if not rest.any():
                 return True
             if h <= self.h_min * (1 + 1e-9) or _certified_singular(poly, xs[rest], ys[rest]).any():
                 return False
             h /= 2
+            depth += 1
             offsets = h * np.array([[[0.0, 0.0]], [[1.0, 0.0]], [[0.0, 1.0]], [[1.0, 1.0]]])
             lo = (lo[rest][None] + offsets).reshape(-1, 2)
         return True
+
+    def _free_cells(
+        self, depth: int, lo: FloatArray, h: float, xs: FloatArray, ys: FloatArray
+    ) -> BoolArray:
+        """:func:`_classify_free` of the cells (lower-left corners ``lo``, side ``h``),
+        from those remembered where asked before."""
+        x0, y0 = self.window.R1[0], self.window.r1[0]
+        ij = np.rint((lo - np.array([x0, y0])) / h).astype(np.int64)
+        keys = [(depth, int(i), int(j)) for i, j in ij]
+        known = self._known
+        free = np.array([known.get(key, False) for key in keys], bool)
+        todo = np.array([key not in known for key in keys], bool)
+        if todo.any():
+            free[todo] = _classify_free(self._poly, xs[todo], ys[todo])
+            for k in np.nonzero(todo)[0]:
+                known[keys[k]] = bool(free[k])
+        return free
 
     def part(self, region: shapely.Geometry) -> shapely.Geometry:
         """``region`` within the inner free region (the same set as ``region & inner``)."""
