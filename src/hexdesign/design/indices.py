@@ -567,10 +567,30 @@ def condition_classes(
     h = np.abs(np.asarray(half_sides, float).reshape(-1, 2))
     n, n_poses = len(x), len(ps.centre)
     good_at, bad_at = max_condition * (1.0 - margin), max_condition * (1.0 + margin)
+    length = characteristic_length
     if n == 0 or n_poses == 0:  # no pose: a condition number of 1 (condition_bounds)
         value = 1 if 1.0 <= good_at else (-1 if 1.0 >= bad_at else 0)
         return np.full(n, value if n_poses == 0 else 0, np.int8)
-    k0, dk, ok = _moment_scale_range(x, h, characteristic_length)
+    per = max(1, _CLASS_BLOCK // n_poses)  # boxes per block: its arrays stay in cache
+    if n > per:
+        return np.concatenate(
+            [
+                _condition_classes(ps, x[a : a + per], h[a : a + per], good_at, bad_at, length)
+                for a in range(0, n, per)
+            ]
+        )
+    return _condition_classes(ps, x, h, good_at, bad_at, length)
+
+
+#: Boxes x poses per block of :func:`condition_classes`.
+_CLASS_BLOCK = 1024
+
+
+def _condition_classes(
+    ps: Poses, x: FloatArray, h: FloatArray, good_at: float, bad_at: float, length: float | None
+) -> NDArray[np.int8]:
+    n, n_poses = len(x), len(ps.centre)
+    k0, dk, ok = _moment_scale_range(x, h, length)
     u, mom, rho = _leg_rows(ps, x)
     du, qn, delta = _row_changes(ps, h, rho, k0, dk)
     shape = (n, n_poses)
