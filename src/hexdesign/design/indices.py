@@ -609,21 +609,39 @@ def _condition_classes(
         t = (np.sqrt(top_lo * (1.0 - 1e-12)) - delta) / bad_at - delta
         finite = np.isfinite(t) & np.isfinite(top_hi)
         bad = finite & (t > 0.0) & ~_positive_definite(gram, t * t - 1e-12 * top_hi)
-        # The moment block (see _small_moment_bound): kappa >= top / (kbig (sigma_3(M)
-        # + |dM|)) with top = sigma_max(U) - |dU|.
+    if h.any():
+        bad |= _small_moment_bad(stack, mom, du, qn, np.abs(k0) + dk, bad_at)
+    good_box = ok & np.all(good.reshape(shape), axis=1)
+    bad_box = ok & np.any(bad.reshape(shape), axis=1)
+    return np.where(good_box, 1, np.where(bad_box, -1, 0)).astype(np.int8)
+
+
+def _small_moment_bad(
+    stack: FloatArray,
+    mom: FloatArray,
+    du: FloatArray,
+    qn: FloatArray,
+    kbig: FloatArray,
+    bad_at: float,
+) -> NDArray[np.bool_]:
+    """Where :func:`_small_moment_bound` is at least ``bad_at``, per box and pose (N,).
+
+    Only worth asking of boxes: at a point (no size) Weyl's bounds are the
+    condition number itself, and this one is never above it.
+    """
+    flat, n_poses = len(stack), mom.shape[1]
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        # kappa >= top / (kbig (sigma_3(M) + |dM|)) with top = sigma_max(U) - |dU|.
         d_u = np.sqrt(np.sum(du * du, axis=-1)).reshape(flat)
         d_m = np.sqrt(np.sum((qn * du) ** 2, axis=-1)).reshape(flat)
         top = np.sqrt(_rayleigh_top(stack[:, :3, :3]) * (1.0 - 1e-12)) - d_u
         mgram = _columns(_grams(mom.reshape(flat, -1, 3)))
-        kbig = np.repeat(np.abs(k0) + dk, n_poses)
-        t = top / (kbig * bad_at) - d_m
+        k = np.repeat(kbig, n_poses)
+        t = top / (k * bad_at) - d_m
         trace = mgram[0, 0] + mgram[1, 1] + mgram[2, 2]
         finite = np.isfinite(t) & np.isfinite(trace)
         small = finite & (t > 0.0) & ~_positive_definite(mgram, t * t - 1e-12 * trace)
-        bad |= (top > 0.0) & ((kbig == 0.0) | small)
-    good_box = ok & np.all(good.reshape(shape), axis=1)
-    bad_box = ok & np.any(bad.reshape(shape), axis=1)
-    return np.where(good_box, 1, np.where(bad_box, -1, 0)).astype(np.int8)
+        return np.asarray((top > 0.0) & ((k == 0.0) | small))
 
 
 def _grams(rows: FloatArray) -> FloatArray:
