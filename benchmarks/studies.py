@@ -5,6 +5,7 @@ Usage::
     python -m benchmarks.studies            # about a minute on two cores
     python -m benchmarks.studies --quick    # a smoke run
     python -m benchmarks.studies --variants 480 --repeats 5 --json out.json
+    python -m benchmarks.studies --stages   # where a variant's CPU time goes (in-process)
 
 The study is the demo problem (``hexdesign.example_problem("demo")``) over a grid of
 the longest leg length and a lift of every trajectory, each variant computing the
@@ -135,6 +136,61 @@ def _task_overhead(executor: Any, study: Any, tasks: int) -> dict[str, Any]:
     return {"tasks": tasks, "seconds_per_task": statistics.median(times) / tasks}
 
 
+#: The parts of a variant's time reported by ``--stages``: (label, module path, function).
+STAGES = [
+    ("conditioning certificates", "hexdesign/design/indices.py", "condition_classes"),
+    # before condition_classes (commit 7359743 and earlier): the same certificates
+    ("conditioning certificates", "hexdesign/design/indices.py", "condition_bounds"),
+    ("allowable_region (inner)", "hexdesign/regions.py", "allowable_region"),
+    ("singularity-free certificates", "hexdesign/design/singularity.py", "covers"),
+    ("maximum inscribed circles", "hexdesign/design/choice.py", "design_parts"),
+    ("verification (check of the design and its circle)", "hexdesign/design/choice.py", "_verify"),
+    ("condition number at the design", "hexdesign/design/choice.py", "_measure"),
+    ("singularity polynomials", "hexdesign/design/singularity.py", "__init__"),
+    (
+        "the variant's problem (mapping, parse_problem)",
+        "hexdesign/studies/variants.py",
+        "build_problem",
+    ),
+]
+
+
+def stages(study: Any) -> dict[str, float]:
+    """CPU milliseconds per variant, in this process: the total and the parts of ``STAGES``.
+
+    The parts are cProfile's cumulative shares of a profiled pass, scaled to the
+    CPU time of an unprofiled pass (profiling slows Python calls, not the shares
+    much). The parts do not call one another; ``other`` is the rest (the zone's
+    and the grid's shapely work, the lean path's own code, the row).
+    """
+    import cProfile
+    import pstats
+
+    from hexdesign.studies.evaluate import evaluate_variant
+    from hexdesign.studies.variants import variants
+
+    items = list(enumerate(variants(study)))
+    for index, variant in items[:2]:  # warm-up
+        evaluate_variant(study, index, variant)
+    c0 = time.process_time()
+    for index, variant in items:
+        evaluate_variant(study, index, variant)
+    total = (time.process_time() - c0) / len(items)
+    profile = cProfile.Profile()
+    profile.enable()
+    for index, variant in items:
+        evaluate_variant(study, index, variant)
+    profile.disable()
+    stats = pstats.Stats(profile).stats  # type: ignore[attr-defined]
+    profiled = sum(v[3] for k, v in stats.items() if k[2] == "evaluate_variant")
+    out = {"total": 1e3 * total}
+    for label, path, name in STAGES:
+        cum = sum(v[3] for k, v in stats.items() if k[0].endswith(path) and k[2] == name)
+        out[label] = out.get(label, 0.0) + 1e3 * total * cum / profiled
+    out["other"] = out["total"] - sum(v for k, v in out.items() if k != "total")
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
         prog="python -m benchmarks.studies", description=__doc__.splitlines()[0]
@@ -145,9 +201,21 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--chunk", type=int, default=None, help="variants per task (default: automatic)")
     p.add_argument("--no-dask", action="store_true", help="skip the Dask measurements")
     p.add_argument("--json", default=str(RESULTS), help=f"write the results here ({RESULTS})")
+    p.add_argument(
+        "--stages",
+        action="store_true",
+        help="only where a variant's CPU time goes, in this process (no pools)",
+    )
     args = p.parse_args(argv)
     n = args.variants or (40 if args.quick else 300)
     repeats = args.repeats or (1 if args.quick else 3)
+    if args.stages:
+        parts = stages(demo_study(n))
+        print(f"CPU per variant, in-process, {demo_study(n).size} variants of the demo:")
+        for label, ms in parts.items():
+            print(f"  {ms:7.2f} ms  {label}")
+        print(f"  load average {os.getloadavg()[0]:.1f}")
+        return 0
 
     import pandas as pd
 

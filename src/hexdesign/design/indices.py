@@ -539,7 +539,8 @@ def condition_classes(
     inequality and the moment block's), each compared with the threshold by a
     positive-definiteness test of ``J_L^T J_L - t^2 I`` (an ``LDL^T``
     factorisation vectorised over boxes and poses: a 6 x 6 eigenvalue
-    decomposition per box and pose costs about 20 times more), with
+    decomposition per box and pose costs 3 to 25 times more, the more the larger
+    the batch), with
     ``sigma_max`` from a few power iterations whose upper bound is certified the
     same way (an eigenvalue decomposition where that fails). The tests are widened
     by 1e-12 of ``sigma_max^2`` against rounding, as the eigenvalues are. The
