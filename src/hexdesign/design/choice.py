@@ -764,8 +764,7 @@ def _lean_conditioned(
     x0, y0, x1, y1 = box
     xs = np.linspace(x0, x1, CONDITION_GRID + 1)
     ys = np.linspace(y0, y1, CONDITION_GRID + 1)
-    gx, gy = np.meshgrid(xs[:-1], ys[:-1], indexing="ij")
-    cells = shapely.box(gx, gy, gx + np.diff(xs)[:, None], gy + np.diff(ys)[None, :])
+    dx, dy = np.diff(xs), np.diff(ys)
     known = np.zeros((len(xs), len(ys)), np.int8)  # 0 unknown, 1 good, -1 bad
     guess = 0.95 * part.tolerance
     for _ in range(2):
@@ -774,7 +773,15 @@ def _lean_conditioned(
         if zone.is_empty or (free is not None and not free.covers(searched)):
             return None
         shapely.prepare(searched)
-        near = shapely.intersects(searched, cells)  # (G, G): the cells that can cut it
+        # (G, G): the cells that can cut it, among those that meet its bounding box
+        near = np.zeros((CONDITION_GRID, CONDITION_GRID), bool)
+        bx0, by0, bx1, by1 = searched.bounds
+        i = np.nonzero((xs[:-1] <= bx1) & (xs[:-1] + dx >= bx0))[0]
+        j = np.nonzero((ys[:-1] <= by1) & (ys[:-1] + dy >= by0))[0]
+        if len(i) and len(j):
+            gi, gj = np.meshgrid(i, j, indexing="ij")
+            boxes = shapely.box(xs[gi], ys[gj], xs[gi] + dx[gi], ys[gj] + dy[gj])
+            near[gi, gj] = shapely.intersects(searched, boxes)
         need = np.zeros_like(known, bool)
         for di in (0, 1):
             for dj in (0, 1):
@@ -786,7 +793,9 @@ def _lean_conditioned(
         good &= known[1:, 1:] == 1
         bad = near & ~good
         if bad.any():
-            searched = shapely.difference(searched, shapely.union_all(cells[bad]))
+            bi, bj = np.nonzero(bad)
+            cells = shapely.box(xs[bi], ys[bj], xs[bi] + dx[bi], ys[bj] + dy[bj])
+            searched = shapely.difference(searched, shapely.union_all(cells))
         found = design_parts(polygonal(searched))
         if not found:
             return None
@@ -810,9 +819,9 @@ def _classify_nodes(
 ) -> None:
     """Mark the ``need``-ed grid nodes good (1) or bad (-1) in ``known``, as
     ``criterion_values(...) <= kmax`` does at the poses ``pose_set``: blocks of
-    ``size`` cells a side decided by :func:`condition_bounds`, split down to 3 x 3
-    nodes, the rest evaluated."""
-    from hexdesign.design.indices import condition_bounds, criterion_values
+    ``size`` cells a side decided by :func:`condition_classes` (certified bounds),
+    split down to 3 x 3 nodes, the rest evaluated."""
+    from hexdesign.design.indices import condition_classes, criterion_values
 
     n = len(xs) - 1
     blocks = [(i, j) for i in range(0, n, size) for j in range(0, n, size)]
@@ -827,16 +836,14 @@ def _classify_nodes(
         box = np.array([[xs[a], xs[b], ys[c], ys[d]] for a, b, c, d in spans])
         centres = np.column_stack([(box[:, 0] + box[:, 1]) / 2, (box[:, 2] + box[:, 3]) / 2])
         halves = np.column_stack([(box[:, 1] - box[:, 0]) / 2, (box[:, 3] - box[:, 2]) / 2])
-        low, high = condition_bounds(
-            problem, centres, halves, characteristic_length=length, pose_set=pose_set
+        classes = condition_classes(
+            problem, centres, halves, kmax, characteristic_length=length, pose_set=pose_set
         )
         blocks = []
-        for (a, b, c, d), lo, hi in zip(spans, low, high, strict=True):
+        for (a, b, c, d), decided in zip(spans, classes, strict=True):
             sl = (slice(a, b + 1), slice(c, d + 1))
-            if hi <= kmax * (1.0 - 1e-9):
-                known[sl] = np.where(need[sl], 1, known[sl])
-            elif lo >= kmax * (1.0 + 1e-9):
-                known[sl] = np.where(need[sl], -1, known[sl])
+            if decided:
+                known[sl] = np.where(need[sl], decided, known[sl])
             elif size > 2:
                 half = size // 2
                 blocks += [(a, c), (a + half, c), (a, c + half), (a + half, c + half)]
@@ -850,15 +857,13 @@ def _classify_nodes(
     i, j = np.nonzero(todo)
     if len(i):  # the nodes' own values, by the bounds of boxes of no size first
         nodes = np.column_stack([xs[i], ys[j]])
-        low, high = condition_bounds(
+        known[i, j] = condition_classes(
             problem,
             nodes,
             np.zeros_like(nodes),
+            kmax,
             characteristic_length=length,
             pose_set=pose_set,
-        )
-        known[i, j] = np.where(
-            high <= kmax * (1.0 - 1e-9), 1, np.where(low >= kmax * (1.0 + 1e-9), -1, 0)
         )
         close = known[i, j] == 0
         i, j = i[close], j[close]
@@ -887,47 +892,66 @@ def _conditioned_disc(
     requirement's over the disc: boxes covering it, split where the bound is too loose
     (up to ``depth`` times, ``most`` boxes at once). False at once when the disc's
     centre or a point of its circle is certainly above it."""
-    from hexdesign.design.indices import condition_bounds
+    from hexdesign.design.indices import condition_classes
 
     kmax = req.max_condition
     assert kmax is not None
     angles = np.linspace(0.0, 2.0 * np.pi, 16, endpoint=False)
     probe = np.array(centre) + radius * np.column_stack([np.cos(angles), np.sin(angles)])
     probe = np.concatenate([[centre], probe])
-    low, _ = condition_bounds(
-        problem,
-        probe,
-        np.zeros_like(probe),
-        characteristic_length=req.length,
-        pose_set=pose_set,
-    )
-    if np.any(low >= kmax * (1.0 + 1e-9)):
-        return False
-    limit = kmax * (1.0 - 1e-9)  # against rounding of the sampled values
-    boxes = np.array([centre], float)
-    half = radius
-    for _ in range(depth + 1):
-        low, high = condition_bounds(
-            problem,
-            boxes,
-            np.full_like(boxes, half),
-            characteristic_length=req.length,
-            pose_set=pose_set,
+    offsets = np.array([[-1.0, -1.0], [1.0, -1.0], [-1.0, 1.0], [1.0, 1.0]])
+
+    def quarters(boxes: np.ndarray, half: float) -> tuple[np.ndarray, np.ndarray]:
+        """The quarters (half-side ``half``) of ``boxes`` that meet the disc, and the
+        index of the box each comes from."""
+        kids = (boxes[:, None, :] + half * offsets[None]).reshape(-1, 2)
+        gap = np.maximum(np.abs(kids - np.asarray(centre)) - half, 0.0)
+        meets = np.hypot(gap[:, 0], gap[:, 1]) <= radius
+        return kids[meets], np.repeat(np.arange(len(boxes)), 4)[meets]
+
+    def classify(points: np.ndarray, halves: np.ndarray) -> np.ndarray:
+        return condition_classes(
+            problem, points, halves, kmax, characteristic_length=req.length, pose_set=pose_set
         )
-        if np.any(low >= kmax * (1.0 + 1e-9)):
-            return False
-        todo = boxes[~(high <= limit)]
-        if not len(todo):
-            return True
+
+    # The probe and the first levels of boxes in one call (a box's class depends on
+    # that box alone): each level holds every quarter of the level above that meets
+    # the disc; the search below uses those of the undecided boxes, in the same order.
+    boxes, half = np.array([centre], float), radius
+    levels = [(boxes, half, np.zeros(1, np.intp))]
+    while len(levels) < min(3, depth + 1):
         half /= 2.0
-        offsets = half * np.array([[-1.0, -1.0], [1.0, -1.0], [-1.0, 1.0], [1.0, 1.0]])
-        boxes = (todo[:, None, :] + offsets[None]).reshape(-1, 2)
-        # Keep the boxes that meet the disc.
-        gap = np.maximum(np.abs(boxes - np.asarray(centre)) - half, 0.0)
-        boxes = boxes[np.hypot(gap[:, 0], gap[:, 1]) <= radius]
+        boxes, parent = quarters(boxes, half)
+        levels.append((boxes, half, parent))
+    decided = classify(
+        np.concatenate([probe, *(b for b, _, _ in levels)]),
+        np.concatenate([np.zeros_like(probe), *(np.full_like(b, h) for b, h, _ in levels)]),
+    )
+    if np.any(decided[: len(probe)] == -1):
+        return False
+    ends = np.cumsum([len(probe), *(len(b) for b, _, _ in levels)])
+    boxes, half, _ = levels[0]
+    classes = decided[ends[0] : ends[1]]
+    for level in range(depth + 1):
+        if np.any(classes == -1):
+            return False
+        undecided = classes != 1
+        if not undecided.any():
+            return True
+        if level == depth:
+            return False
+        known = level + 1 < len(levels)
+        if known:
+            every, half, parent = levels[level + 1]
+            pick = undecided[parent]
+            boxes, classes = every[pick], decided[ends[level + 1] : ends[level + 2]][pick]
+        else:
+            half /= 2.0
+            boxes, _ = quarters(boxes[undecided], half)
         if len(boxes) > most:
             return False
-    return False
+        if not known:
+            classes = classify(boxes, np.full_like(boxes, half))
     return False
 
 
