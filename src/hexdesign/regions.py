@@ -335,12 +335,39 @@ def _turning_window(problem: Problem) -> Window:
 
 
 @functools.lru_cache(maxsize=4)
-def _cached_turning(problem: Problem, window: tuple[float, float, float, float], eps: float) -> Any:
-    """:func:`hexdesign.motions.turning_kinds`, kept for the last few calls: the plain,
-    inner and outer regions of one problem (a report asks for all three) share it."""
-    from hexdesign.motions import turning_kinds
+def _cached_turning(
+    problem: Problem, window: tuple[float, float, float, float], eps: float
+) -> tuple[Any, dict[Bound, dict[str, KindRegion]], float]:
+    """The inner and outer kinds of a problem with turning motions and their gap, kept
+    for the last few calls: the plain, inner and outer regions of one problem (a
+    report asks for all three) share them.
 
-    return turning_kinds(problem, window, eps)
+    Returns ``(turning, by_bound, gap)``: :func:`hexdesign.motions.turning_kinds`,
+    each bound's kinds (the constant-orientation motions' merged in), and the band's
+    width over the legs and the whole robot.
+    """
+    from hexdesign.motions import band_width, constant_part, turning_kinds
+
+    scale = overlay.scale_of(window)
+    turning = turning_kinds(problem, window, eps)
+    constant = constant_part(problem)
+    by_bound: dict[Bound, dict[str, KindRegion]] = {}
+    for b in ("outer", "inner"):
+        own: dict[str, KindRegion] = {}
+        if constant is not None:
+            own = _kinds(Context(constant, stacked_geometry(constant), window, eps, b))
+        extra = turning.inner if b == "inner" else turning.outer
+        by_bound[b] = {
+            name: _merge(own.get(name), extra.get(name), scale)
+            for name in KINDS
+            if name in own or name in extra
+        }
+    legs_in = _leg_sets(by_bound["inner"], len(problem.legs), scale)
+    legs_out = _leg_sets(by_bound["outer"], len(problem.legs), scale)
+    legs_in.append(overlay.intersection_all(legs_in, scale=scale))
+    legs_out.append(overlay.intersection_all(legs_out, scale=scale))
+    gap = max(band_width(a, b, scale=scale) for a, b in zip(legs_out, legs_in, strict=True))
+    return turning, by_bound, gap
 
 
 def _turning_region(
@@ -352,30 +379,11 @@ def _turning_region(
     :func:`hexdesign.motions.turning_kinds` (inner and outer, both, for the gap);
     the plain region is the outer one.
     """
-    from hexdesign.motions import band_width, constant_part, sample_geometry
+    from hexdesign.motions import sample_geometry
 
     win = window or problem.window or _turning_window(problem)
     eps = tolerance * win.size
-    scale = overlay.scale_of(win.bounds)
-    constant = constant_part(problem)
-    turning = _cached_turning(problem, win.bounds, eps)
-    by_bound: dict[Bound, dict[str, KindRegion]] = {}
-    for b in ("inner", "outer") if bound != "inner" else ("outer", "inner"):
-        own: dict[str, KindRegion] = {}
-        if constant is not None:
-            own = _kinds(Context(constant, stacked_geometry(constant), win.bounds, eps, b))
-        extra = turning.inner if b == "inner" else turning.outer
-        by_bound[b] = {
-            name: _merge(own.get(name), extra.get(name), scale)
-            for name in KINDS
-            if name in own or name in extra
-        }
-    inner, outer = by_bound["inner"], by_bound["outer"]
-    legs_in = _leg_sets(inner, len(problem.legs), scale)
-    legs_out = _leg_sets(outer, len(problem.legs), scale)
-    legs_in.append(overlay.intersection_all(legs_in, scale=scale))
-    legs_out.append(overlay.intersection_all(legs_out, scale=scale))
-    gap = max(band_width(a, b, scale=scale) for a, b in zip(legs_out, legs_in, strict=True))
+    turning, by_bound, gap = _cached_turning(problem, win.bounds, eps)
     chosen: Bound = "inner" if bound == "inner" else "outer"
     ctx = Context(problem, sample_geometry(problem), win.bounds, eps, chosen)
     regions = _combine(ctx, by_bound[chosen], tolerance, win, gap)
