@@ -9,7 +9,9 @@ import hashlib
 import math
 import threading
 from collections import OrderedDict
+from collections.abc import Callable
 from dataclasses import dataclass, field, fields, replace
+from functools import partial
 
 import numpy as np
 import shapely
@@ -136,14 +138,15 @@ def _min_over_lambda(
     ui0: FloatArray,
     uj0: FloatArray,
     g: FloatArray,
-    s0: FloatArray,
-    s1: FloatArray,
-    t0: FloatArray,
-    t1: FloatArray,
+    s0: FloatArray | float,
+    s1: FloatArray | float,
+    t0: FloatArray | float,
+    t1: FloatArray | float,
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """``min |f0 + s u_i - t u_j|^2`` over ``s in [s0, s1], t in [t0, t1], lambda in [0, 1]``.
 
-    ``u_i = ui0 + lambda g``, ``u_j = uj0 + lambda g``; arrays (n, 3) and (n,). Returns the
+    ``u_i = ui0 + lambda g``, ``u_j = uj0 + lambda g``; arrays (n, 3) and (n,) (or scalar
+    ranges). Returns the
     squared distance and the minimising ``(s, t, lambda)``, each (n,), by enumerating the
     faces of the box (module docstring); every candidate is an actual configuration,
     evaluated through the Gram matrix of ``(f0, ui0, uj0, g)``.
@@ -154,7 +157,7 @@ def _min_over_lambda(
     best = np.full(len(f0), np.inf)
     bs, bt, bl = np.zeros(len(f0)), np.zeros(len(f0)), np.zeros(len(f0))
 
-    def candidate(s: FloatArray, t: FloatArray, lam: FloatArray) -> None:
+    def candidate(s: FloatArray | float, t: FloatArray | float, lam: FloatArray) -> None:
         s = np.clip(s, s0, s1)
         t = np.clip(t, t0, t1)
         lam = np.clip(lam, 0.0, 1.0)
@@ -170,7 +173,7 @@ def _min_over_lambda(
         np.copyto(bl, lam, where=better)
 
     def safe(
-        num: FloatArray, den: FloatArray, ok: BoolArray, fallback: FloatArray | float
+        num: FloatArray, den: FloatArray, ok: BoolArray | bool, fallback: FloatArray | float
     ) -> FloatArray:
         return np.where(ok, num / np.where(ok, den, 1.0), fallback)
 
@@ -255,6 +258,15 @@ class _ThickData:
     g: FloatArray
     var: _Variants
 
+    def _directions(
+        self, v: IntArray, s: IntArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """``a_i, a_j`` (n, 3) or (1, 3) and ``p_i, p_j`` (n, 3) of rows ``(v, s)``: with one
+        variant (as :func:`_quadtree` runs) the base directions broadcast, not gathered."""
+        if len(self.ai) == 1:
+            return self.ai, self.aj, self.pi[0][s], self.pj[0][s]
+        return self.ai[v], self.aj[v], self.pi[v, s], self.pj[v, s]
+
     def squared_clearance(
         self, v: IntArray, s: IntArray, R1: FloatArray, r1: FloatArray
     ) -> tuple[FloatArray, FloatArray]:
@@ -267,16 +279,16 @@ class _ThickData:
                 part = slice(k, k + CHUNK)
                 D2[part], cfg[part] = self.squared_clearance(v[part], s[part], R1[part], r1[part])
             return D2, cfg
-        ai, aj = self.ai[v], self.aj[v]
-        pi, pj = self.pi[v, s], self.pj[v, s]
+        ai, aj, pi, pj = self._directions(v, s)
         M1, g = self.M1[s], self.g[s]
         f0 = R1[:, None] * (ai - aj)
         ui0 = M1 + r1[:, None] * pi - R1[:, None] * ai
         uj0 = M1 + r1[:, None] * pj - R1[:, None] * aj
         var = self.var
-        D2, ss, tt, lam = _min_over_lambda(
-            f0, ui0, uj0, g, var.s0[v], var.s1[v], var.t0[v], var.t1[v]
-        )
+        box = (var.s0, var.s1, var.t0, var.t1)
+        # One variant: its parameter ranges as scalars (broadcast, the same values).
+        s0, s1, t0, t1 = (float(b[0]) for b in box) if len(var.s0) == 1 else (b[v] for b in box)
+        D2, ss, tt, lam = _min_over_lambda(f0, ui0, uj0, g, s0, s1, t0, t1)
         return D2, np.stack([ss, tt, lam], axis=-1)
 
     def configuration_map(
@@ -284,8 +296,9 @@ class _ThickData:
     ) -> tuple[FloatArray, FloatArray]:
         """``f(s, t, lambda; x) = L x + m`` for configurations (n, 3): ``L`` (n, 3, 2), ``m`` (n, 3)."""
         ss, tt, lam = cfg[:, 0, None], cfg[:, 1, None], cfg[:, 2, None]
-        col1 = (1.0 - ss) * self.ai[v] - (1.0 - tt) * self.aj[v]
-        col2 = ss * self.pi[v, s] - tt * self.pj[v, s]
+        ai, aj, pi, pj = self._directions(v, s)
+        col1 = (1.0 - ss) * ai - (1.0 - tt) * aj
+        col2 = ss * pi - tt * pj
         m = (ss - tt) * (self.M1[s] + lam * self.g[s])
         return np.stack([col1, col2], axis=-1), m
 
@@ -415,10 +428,24 @@ def _planes_through(P: FloatArray, v: FloatArray) -> tuple[FloatArray, FloatArra
     return alpha, beta
 
 
-def _cell_lower_bound(D2: FloatArray, kappa: FloatArray, h: FloatArray) -> FloatArray:
-    """A lower bound of ``G2`` over each cell from its corner values (n, 4): concavity and Lipschitz."""
+def _cell_lower_bound(
+    D2: FloatArray, kappa: FloatArray, h: FloatArray, target: float = math.inf
+) -> FloatArray:
+    """A lower bound of ``G2`` over each cell from its corner values (n, 4): concavity and Lipschitz.
+
+    Rows whose cheap bounds (the least corner value less ``kappa h^2 / 2``, and the
+    Lipschitz bound) already reach ``target`` keep them: what the callers compare with
+    ``target`` is then decided without the triangles' minimum (never above it).
+    """
+    lo = D2.min(axis=1)
+    lip = np.sqrt(np.maximum(lo, 0.0)) - np.sqrt(kappa) * h / math.sqrt(2.0)
+    out = np.maximum(lo - 0.5 * kappa * h * h, np.where(lip > 0.0, lip * lip, 0.0))
+    rest = np.flatnonzero(out < target)
+    if len(rest) == 0:
+        return out
+    D2, kappa, h = D2[rest], kappa[rest], h[rest]
     local = (_CORNERS[None].astype(float) - 0.5) * h[:, None, None]  # (n, 4, 2)
-    out = np.full(len(D2), np.inf)
+    tri_min = np.full(len(D2), np.inf)
     v0, v1, v2, v3 = D2[:, 0], D2[:, 1], D2[:, 2], D2[:, 3]
     # The planes through the corners of each triangle, in closed form (corners at
     # (+-h/2, +-h/2) from the centre): both take (v0 + v2) / 2 at the centre.
@@ -432,9 +459,9 @@ def _cell_lower_bound(D2: FloatArray, kappa: FloatArray, h: FloatArray) -> Float
         star = -beta / (2.0 * kappa[:, None])
         u = _project_to_triangle(star, P[:, 0], P[:, 1], P[:, 2])
         val = alpha + np.sum(beta * u, axis=1) + kappa * np.sum(u * u, axis=1) - 0.5 * kappa * h**2
-        out = np.minimum(out, val)
-    lip = np.sqrt(np.maximum(D2.min(axis=1), 0.0)) - np.sqrt(kappa) * h / math.sqrt(2.0)
-    return np.maximum(out, np.where(lip > 0.0, lip * lip, 0.0))
+        tri_min = np.minimum(tri_min, val)
+    out[rest] = np.maximum(out[rest], tri_min)
+    return out
 
 
 @dataclass(frozen=True)
@@ -621,50 +648,90 @@ def _corner_values(
     return _Corners(D2, uniq, cfgu, vmin[corner_vertex], varg[corner_vertex], code, D2u)
 
 
-def _cell_upper_bounds(
+#: Points of a cell, in units of ``h / 2`` from its centre: the corners (as
+#: ``_CORNERS``), the midpoints of the edges (0, 1), (1, 2), (2, 3), (3, 0), and the centre.
+_POINTS = np.array(
+    [[-1, -1], [1, -1], [1, 1], [-1, 1], [0, -1], [1, 0], [0, 1], [-1, 0], [0, 0]], float
+)
+#: The point of ``_POINTS`` halfway between two corners.
+_MID = {(0, 1): 4, (1, 2): 5, (2, 3): 6, (0, 3): 7, (0, 2): 8}
+
+
+def _quadratic_values(L: FloatArray, m: FloatArray, centre: FloatArray, h: float) -> FloatArray:
+    """``|L x + m|^2`` at the :data:`_POINTS` of cells of side ``h`` and centres ``centre``
+    (n, 2), for maps ``L`` (n, 3, 2), ``m`` (n, 3): (n, 9), from the quadratic form in
+    the cell's own coordinates (``m`` moved to the centre first, so that no term is large
+    where the value is small)."""
+    L0, L1 = L[:, :, 0], L[:, :, 1]
+    mc = m + L0 * centre[:, 0, None] + L1 * centre[:, 1, None]
+    hh = 0.5 * h
+    sx, sy = _POINTS[:, 0], _POINTS[:, 1]
+    quad = (
+        dot3(L0, L0)[:, None] * (sx * sx)
+        + (2.0 * dot3(L0, L1))[:, None] * (sx * sy)
+        + dot3(L1, L1)[:, None] * (sy * sy)
+    )
+    lin = dot3(L0, mc)[:, None] * sx + dot3(L1, mc)[:, None] * sy
+    return quad * (hh * hh) + lin * (2.0 * hh) + dot3(mc, mc)[:, None]
+
+
+def _triangle_points(tri: tuple[int, int, int]) -> list[int]:
+    """The :data:`_POINTS` of a triangle of corners ``tri``: its corners, then the midpoints
+    of its edges in the order (0, 1), (0, 2), (1, 2) (as :func:`_blended_excess` takes them)."""
+    mids = [_MID[min(tri[i], tri[j]), max(tri[i], tri[j])] for i, j in ((0, 1), (0, 2), (1, 2))]
+    return [*tri, *mids]
+
+
+def _cell_quadratics(
     data: _ThickData,
     cells: _Cells,
     corners: _Corners,
     h: float,
     origin: tuple[float, float],
-    which: IntArray,
-) -> tuple[FloatArray, list[FloatArray], list[FloatArray]]:
-    """The upper bound of ``G2`` over the cells ``which`` (the least over its corners'
-    configurations of the largest ``|L x + m|^2`` at its corners, a convex function;
-    ``inf`` for the other cells), and those maps for every cell."""
+    rows: IntArray,
+) -> FloatArray:
+    """``Q`` (n_rows, 4, 9): for cells ``rows``, the upper bound ``|L_k x + m_k|^2`` of ``G2``
+    of each corner's minimising configuration ``k`` at the :data:`_POINTS` of the cell."""
     xmin, ymin = origin
-    X = xmin + (cells.x[which, None] + _CORNERS[None, :, 0]) * h  # (n_which, 4)
-    Y = ymin + (cells.y[which, None] + _CORNERS[None, :, 1]) * h
-    cell_ub = np.full(len(cells.v), np.inf)
-    best = np.full(len(which), np.inf)
+    centre = np.stack([xmin + (cells.x[rows] + 0.5) * h, ymin + (cells.y[rows] + 0.5) * h], axis=1)
+    Q = np.empty((len(rows), 4, len(_POINTS)))
+    uniq = corners.uniq
+    for k in range(4):
+        e = corners.corner_eval[rows, k]
+        L, m = data.configuration_map(uniq[e, 0], uniq[e, 1], corners.cfg[e])
+        Q[:, k] = _quadratic_values(L, m, centre, h)
+    return Q
+
+
+def _cell_upper_bounds(Q: FloatArray) -> FloatArray:
+    """The upper bound of ``G2`` over cells from their :func:`_cell_quadratics` ``Q``: the
+    least over the corners' configurations of the largest value at the corners (each
+    ``|L x + m|^2`` is convex), or the blend of the configurations
+    (:func:`_blended_excess`, with ``ell = 0``), whichever is less."""
+    best = Q[:, :, :4].max(axis=2).min(axis=1)
+    blend = np.zeros(len(Q))
+    for tri in _TRIANGLES:
+        R = Q[:, list(tri)][:, :, _triangle_points(tri)]  # (n, 3 configurations, 6 points)
+        blend = np.maximum(blend, _blended_excess(R))
+    return np.minimum(best, blend)
+
+
+def _corner_maps(
+    data: _ThickData, corners: _Corners, rows: IntArray
+) -> tuple[list[FloatArray], list[FloatArray]]:
+    """Per corner, the map ``L`` (n, 3, 2), ``m`` (n, 3) of its minimising configuration, for cells ``rows``."""
     Ls, ms = [], []
     uniq = corners.uniq
     for k in range(4):
-        e = corners.corner_eval[:, k]
+        e = corners.corner_eval[rows, k]
         L, m = data.configuration_map(uniq[e, 0], uniq[e, 1], corners.cfg[e])
-        Lw, mw = L[which], m[which]
-        q = np.zeros_like(X)
-        for i in range(3):
-            f = Lw[:, i, 0, None] * X + Lw[:, i, 1, None] * Y + mw[:, i, None]
-            q += f * f
-        best = np.minimum(best, q.max(axis=1))
         Ls.append(L)
         ms.append(m)
-    # The blend of the corners' configurations (see :func:`_blended_excess`, with ell = 0).
-    n = len(which)
-    centre = np.stack([X.mean(axis=1), Y.mean(axis=1)], axis=1)
-    local = np.broadcast_to((_CORNERS[None].astype(float) - 0.5) * h, (n, 4, 2))
-    maps = [
-        (L[which], m[which] + np.einsum("nij,nj->ni", L[which], centre))
-        for L, m in zip(Ls, ms, strict=True)
-    ]
-    blend = np.zeros(n)
-    for tri in _TRIANGLES:
-        blend = np.maximum(
-            blend, _blended_excess(np.zeros((n, 3)), local[:, list(tri)], [maps[k] for k in tri])
-        )
-    cell_ub[which] = np.minimum(best, blend)
-    return cell_ub, Ls, ms
+    return Ls, ms
+
+
+#: The corner maps (:func:`_corner_maps`) of some cells of a level, by their indices.
+_MapsOf = Callable[[IntArray], tuple[list[FloatArray], list[FloatArray]]]
 
 
 def _settle_undecided(
@@ -672,7 +739,7 @@ def _settle_undecided(
     cells: _Cells,
     und: IntArray,
     H: FloatArray,
-    bounds: tuple[list[FloatArray], list[FloatArray], FloatArray, FloatArray],
+    bounds: tuple[_MapsOf, FloatArray, FloatArray, FloatArray],
     h: float,
     d: float,
     tau: float,
@@ -684,15 +751,16 @@ def _settle_undecided(
     Before the band level: the first level at which :data:`PASS_FRACTION` of them pass
     (or the last) becomes the band; the others (near kinks) go on alone. After it: kink
     cells that pass, or reach the last level, are kept with their bounds (:class:`_Final`).
+    ``bounds``: the corner maps of given cells, the cells' :func:`_cell_quadratics` (rows
+    ``und`` at least), their rectangles and ``kappa``.
     """
-    Ls, ms, rect, kap = bounds
+    maps_of, Q, rect, kap = bounds
     budget = gap_budget(d, tau)
 
     def own_bounds(sub: IntArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         """The cells' own bounds (:func:`_second_order`) and gap ``e``."""
-        err, lower, upper = _second_order(
-            H[sub], [L[sub] for L in Ls], [m[sub] for m in ms], rect[sub], kap[sub], h
-        )
+        Ls, ms = maps_of(sub)
+        err, lower, upper = _second_order(H[sub], Ls, ms, rect[sub], kap[sub], h)
         return err + 0.5 * kap[sub] * h * h, lower, upper
 
     if tree.band_level >= 0:  # in the kinks
@@ -711,7 +779,7 @@ def _settle_undecided(
     # On the band the polygons follow the linear interpolant ell of H: from outside
     # ell - kappa h^2 / 2 <= LB, from inside ell + E >= UB (E the band's largest excess),
     # a gap of E + kappa h^2 / 2 (module docstring).
-    excess = _band_excess(H[und], [L[und] for L in Ls], [m[und] for m in ms], rect[und], h)
+    excess = _band_excess(H[und], Q[und])
     band_gap = excess + 0.5 * kap[und] * h * h
     passes = band_gap <= budget
     if not (passes.mean() >= PASS_FRACTION or last):
@@ -753,7 +821,9 @@ def _children(
     keep = rows.min(axis=1) < d2
     test = np.flatnonzero(~keep)
     keep[test] = (
-        _cell_lower_bound(rows[test], kappa[cells.v[cs_cell[sp_cs[test]]]], np.full(len(test), h))
+        _cell_lower_bound(
+            rows[test], kappa[cells.v[cs_cell[sp_cs[test]]]], np.full(len(test), h), d2
+        )
         < d2
     )
     par_cs = sp_cs[keep]
@@ -835,8 +905,12 @@ def _quadtree(
         # A cell with corners on both sides of d^2 is undecided: UB >= max H, LB <= min H.
         above, below = H.min(axis=1) >= d2, H.max(axis=1) < d2
         cell_lb = np.full(n_cells, -np.inf)
-        cell_lb[above] = _cell_lower_bound(H[above], kap[above], np.full(int(above.sum()), h))
-        cell_ub, Ls, ms = _cell_upper_bounds(data, cells, corners, h, origin, np.flatnonzero(below))
+        cell_lb[above] = _cell_lower_bound(H[above], kap[above], np.full(int(above.sum()), h), d2)
+        Q = np.empty((n_cells, 4, len(_POINTS)))
+        which = np.flatnonzero(below)
+        Q[which] = _cell_quadratics(data, cells, corners, h, origin, which)
+        cell_ub = np.full(n_cells, np.inf)
+        cell_ub[which] = _cell_upper_bounds(Q[which])
         forbidden = cell_ub < d2
         allowed = cell_lb >= d2
         rect = np.stack(
@@ -860,7 +934,9 @@ def _quadtree(
         last = level == max_level
         # The criterion needs kappa h^2 / 2 <= tau d: no use trying before.
         if len(und) and (last or in_kink or 0.5 * float(var.kappa.min()) * h * h <= budget):
-            bounds = (Ls, ms, rect, kap)
+            rest = und[~below[und]]
+            Q[rest] = _cell_quadratics(data, cells, corners, h, origin, rest)
+            bounds = (partial(_corner_maps, data, corners), Q, rect, kap)
             split[_settle_undecided(tree, cells, und, H, bounds, h, d, tau, level, last)] = True
         elif len(und):
             split[und] = True
@@ -914,64 +990,53 @@ def _second_order(
     return err, lower, upper
 
 
-def _band_excess(
-    H: FloatArray, Ls: list[FloatArray], ms: list[FloatArray], rect: FloatArray, h: float
-) -> FloatArray:
+def _band_excess(H: FloatArray, Q: FloatArray) -> FloatArray:
     """``E`` of each cell (n,): an upper bound of ``G2 - ell`` over it, ``ell`` the linear
-    interpolant of its corner values ``H`` (n, 4) on each triangle.
+    interpolant of its corner values ``H`` (n, 4) on each triangle (``Q``: the cells'
+    :func:`_cell_quadratics`).
 
     Per triangle, the less of two bounds: ``UB - ell`` for the configuration of the corner of
     least value (convex, so its largest corner value) and :func:`_blended_excess`.
     """
-    n = len(H)
-    centre = np.stack([(rect[:, 0] + rect[:, 2]) / 2, (rect[:, 1] + rect[:, 3]) / 2], axis=1)
-    local = np.broadcast_to((_CORNERS[None].astype(float) - 0.5) * h, (n, 4, 2))
-    maps = [(L, m + np.einsum("nij,nj->ni", L, centre)) for L, m in zip(Ls, ms, strict=True)]
-    rows = np.arange(n)
-    excess = np.zeros(n)
+    rows = np.arange(len(H))
+    excess = np.zeros(len(H))
+    pairs_ = ((0, 1), (0, 2), (1, 2))
     for tri in _TRIANGLES:
-        P = local[:, list(tri)]
         Ht = H[:, list(tri)]
-        pick = np.argmin(Ht, axis=1)
-        L = np.stack([maps[k][0] for k in tri], axis=1)[rows, pick]
-        m = np.stack([maps[k][1] for k in tri], axis=1)[rows, pick]
-        f = np.einsum("nij,ncj->nci", L, P) + m[:, None, :]
-        one = (np.sum(f * f, axis=-1) - Ht).max(axis=1)
-        blend = _blended_excess(Ht, P, [maps[k] for k in tri])
-        excess = np.maximum(excess, np.minimum(one, blend))
+        pick = np.asarray(tri)[np.argmin(Ht, axis=1)]
+        one = (Q[rows, pick][:, list(tri)] - Ht).max(axis=1)
+        ell = np.concatenate(
+            [Ht, np.stack([(Ht[:, i] + Ht[:, j]) / 2 for i, j in pairs_], axis=1)], axis=1
+        )
+        R = Q[:, list(tri)][:, :, _triangle_points(tri)] - ell[:, None, :]
+        excess = np.maximum(excess, np.minimum(one, _blended_excess(R)))
     return excess
 
 
-def _blended_excess(
-    Ht: FloatArray, P: FloatArray, maps: list[tuple[FloatArray, FloatArray]]
-) -> FloatArray:
-    """An upper bound of ``G2 - ell`` on triangles ``P`` (n, 3, 2), ``ell`` the linear
-    interpolant of the corner values ``Ht`` (n, 3), from the configurations of all three
-    corners (``maps``: per corner, ``L`` (n, 3, 2) and ``m`` (n, 3) in the coordinates of ``P``).
+def _blended_excess(R: FloatArray) -> FloatArray:
+    """An upper bound of ``G2 - ell`` on triangles, ``ell`` the linear interpolant of the
+    corner values, from the configurations of all three corners: ``R`` (n, 3, 6) is
+    ``r_k = q_k - ell`` of corner ``k``'s configuration (``q_k = |L_k x + m_k|^2``) at the
+    triangle's corners and at the midpoints of its edges (0, 1), (0, 2), (1, 2).
 
     Every configuration bounds ``G2`` from above, so does their blend with the barycentric
-    coordinates ``b_k(x)``: ``G2 - ell <= p = sum_k b_k (q_k - ell)``, ``q_k = |L_k x + m_k|^2``.
-    ``p`` is a cubic, at most its largest Bernstein coefficient (they are convex weights of
-    the degree-2 coefficients of each ``q_k - ell``, ``r(v_i)`` and
-    ``2 r(m_ij) - (r(v_i) + r(v_j)) / 2``); it vanishes at the corners.
+    coordinates ``b_k(x)``: ``G2 - ell <= p = sum_k b_k (q_k - ell)``. ``p`` is a cubic, at
+    most its largest Bernstein coefficient (they are convex weights of the degree-2
+    coefficients of each ``q_k - ell``, ``r(v_i)`` and ``2 r(m_ij) - (r(v_i) + r(v_j)) / 2``);
+    it vanishes at the corners.
     """
     pairs_ = ((0, 1), (0, 2), (1, 2))
-    mids = np.stack([(P[:, i] + P[:, j]) / 2 for i, j in pairs_], axis=1)  # (n, 3, 2)
-    pts = np.concatenate([P, mids], axis=1)  # (n, 6, 2)
-    ell = np.concatenate(
-        [Ht, np.stack([(Ht[:, i] + Ht[:, j]) / 2 for i, j in pairs_], axis=1)], axis=1
-    )
-    vert, edge = [], []  # per configuration: r at the corners (n, 3), c_ij (n, 3) by pairs_
-    for L, m in maps:
-        f = np.einsum("nij,npj->npi", L, pts) + m[:, None, :]
-        r = np.sum(f * f, axis=-1) - ell  # (n, 6)
-        vert.append(r[:, :3])
-        edge.append(
-            np.stack(
-                [2.0 * r[:, 3 + e] - (r[:, i] + r[:, j]) / 2 for e, (i, j) in enumerate(pairs_)],
-                axis=1,
-            )
+    vert = [R[:, k, :3] for k in range(3)]  # per configuration: r at the corners (n, 3)
+    edge = [  # per configuration: c_ij (n, 3) by pairs_
+        np.stack(
+            [
+                2.0 * R[:, k, 3 + e] - (R[:, k, i] + R[:, k, j]) / 2
+                for e, (i, j) in enumerate(pairs_)
+            ],
+            axis=1,
         )
+        for k in range(3)
+    ]
     coef = [vert[i][:, i] for i in range(3)]  # b_i^3
     for e, (i, j) in enumerate(pairs_):
         coef.append((2.0 * edge[i][:, e] + vert[j][:, i]) / 3.0)  # b_i^2 b_j
