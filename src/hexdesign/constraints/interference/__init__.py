@@ -129,6 +129,20 @@ union: on a forbidden box ``G2 < d^2``, so the shifted values ``G2 - kappa h^2 /
 are negative at its band vertices; on an allowed box (the inner side's union, of allowed
 designs) ``G2 >= d^2`` and ``d^2 - G2 - E <= 0`` there.
 
+*The centred band.* When the band of two triangles a cell misses the criterion at a level,
+the undecided cells are also tried split at their centres into four triangles (two
+corners and the centre, ``G2`` evaluated at the centre as at a vertex, the least over
+the cell's segments). The circumcentre of such a triangle is the midpoint of the cell's
+edge and its circumradius ``h / 2``, so ``G2 - kappa |x - m|^2`` concave gives
+``LB = ell - kappa h^2 / 4 + kappa |x - m|^2``: the shift and the gap's second term are
+``kappa h^2 / 4`` instead of ``kappa h^2 / 2``, and ``E`` is taken over the four triangles
+with the three configurations of each (the centre's included). If 97% of the cells pass
+that criterion, the band is at this level, every band cell centred (one shift for the
+whole band, so that neighbours agree on their common edges, whose crossings depend only
+on the corners): one evaluation more per band cell for a band one level coarser. The
+centre is a vertex of the half-cell grid, so the pieces' vertices (on that grid) still
+match the boxes' and the neighbours' exactly.
+
 Each link pair (each *variant*: pairs sharing a joint have two) has a quadtree of its
 own, with its own band level; the quadtrees of a call are kept for the next call with
 the same inputs (``region --bounds`` computes the plain, inner and outer sets from one).

@@ -500,7 +500,10 @@ class _Leaves:
     forbidden: IntArray  # (n, 4): variant, level, ix, iy of forbidden cells at levels <= band_level
     allowed: IntArray  # (n, 4): the same for allowed cells
     band: IntArray  # (n, 3): variant, ix, iy of the band cells (level band_level)
-    band_values: FloatArray  # (n, 4): the clipped squared clearance H at their corners
+    band_values: (
+        FloatArray  # (n, 4): the clipped squared clearance H at their corners (n, 5 centred)
+    )
+    band_centred: bool  # the band cells split at their centres (values at the centre last)
     band_error: FloatArray  # (V,): per variant, the largest max_T max (UB - ell) over band cells
     kink: IntArray  # (n, 3): variant, ix, iy of the cells (at band_level) refined further
     kink_forbidden: tuple[IntArray, FloatArray]  # variant, rect of forbidden cells inside them
@@ -533,6 +536,7 @@ class _Tree:
     band_error: FloatArray = field(default_factory=lambda: np.zeros(0))
     kink: IntArray = field(default_factory=lambda: np.zeros((0, 3), np.intp))
     band_level: int = -1
+    band_centred: bool = False
     worst: float = 0.0
 
     def leaves(self, level: int) -> _Leaves:
@@ -545,6 +549,7 @@ class _Tree:
             cat(self.allow, 4),
             self.band,
             self.band_values,
+            self.band_centred,
             self.band_error,
             self.kink,
             (
@@ -649,12 +654,31 @@ def _corner_values(
 
 
 #: Points of a cell, in units of ``h / 2`` from its centre: the corners (as
-#: ``_CORNERS``), the midpoints of the edges (0, 1), (1, 2), (2, 3), (3, 0), and the centre.
+#: ``_CORNERS``), the midpoints of the edges (0, 1), (1, 2), (2, 3), (3, 0), the centre,
+#: and the points halfway between each corner and the centre.
 _POINTS = np.array(
-    [[-1, -1], [1, -1], [1, 1], [-1, 1], [0, -1], [1, 0], [0, 1], [-1, 0], [0, 0]], float
+    [
+        [-1, -1],
+        [1, -1],
+        [1, 1],
+        [-1, 1],
+        [0, -1],
+        [1, 0],
+        [0, 1],
+        [-1, 0],
+        [0, 0],
+        [-0.5, -0.5],
+        [0.5, -0.5],
+        [0.5, 0.5],
+        [-0.5, 0.5],
+    ],
+    float,
 )
-#: The point of ``_POINTS`` halfway between two corners.
+#: The point of ``_POINTS`` halfway between two corners (or a corner and the centre, 4).
 _MID = {(0, 1): 4, (1, 2): 5, (2, 3): 6, (0, 3): 7, (0, 2): 8}
+_MID.update({(k, 4): 9 + k for k in range(4)})
+#: The centred band's triangles: corners ``k``, ``k + 1`` and the centre (vertex 4, point 8).
+_CENTRED_TRIANGLES = ((0, 1, 4), (1, 2, 4), (2, 3, 4), (3, 0, 4))
 
 
 def _quadratic_values(L: FloatArray, m: FloatArray, centre: FloatArray, h: float) -> FloatArray:
@@ -676,10 +700,11 @@ def _quadratic_values(L: FloatArray, m: FloatArray, centre: FloatArray, h: float
 
 
 def _triangle_points(tri: tuple[int, int, int]) -> list[int]:
-    """The :data:`_POINTS` of a triangle of corners ``tri``: its corners, then the midpoints
-    of its edges in the order (0, 1), (0, 2), (1, 2) (as :func:`_blended_excess` takes them)."""
+    """The :data:`_POINTS` of a triangle of vertices ``tri`` (corners 0 to 3, centre 4): its
+    vertices, then the midpoints of its edges in the order (0, 1), (0, 2), (1, 2) (as
+    :func:`_blended_excess` takes them)."""
     mids = [_MID[min(tri[i], tri[j]), max(tri[i], tri[j])] for i, j in ((0, 1), (0, 2), (1, 2))]
-    return [*tri, *mids]
+    return [8 if k == 4 else k for k in tri] + mids
 
 
 def _cell_quadratics(
@@ -701,6 +726,31 @@ def _cell_quadratics(
         L, m = data.configuration_map(uniq[e, 0], uniq[e, 1], corners.cfg[e])
         Q[:, k] = _quadratic_values(L, m, centre, h)
     return Q
+
+
+def _centre_values(
+    data: _ThickData, cells: _Cells, h: float, origin: tuple[float, float], rows: IntArray
+) -> tuple[FloatArray, FloatArray]:
+    """For cells ``rows``: ``G2`` at the centre (the least over the cell's segments, as at a
+    corner) and the quadratic of its minimising configuration at the :data:`_POINTS` (n, 13)."""
+    xmin, ymin = origin
+    mine = np.zeros(len(cells.v), bool)
+    mine[rows] = True
+    cs = np.flatnonzero(mine[cells.cs_cell])
+    cell, seg = cells.cs_cell[cs], cells.cs_seg[cs]
+    v = cells.v[cell]
+    R1 = xmin + (cells.x[cell] + 0.5) * h
+    r1 = ymin + (cells.y[cell] + 0.5) * h
+    D2, cfg = data.squared_clearance(v, seg, R1, r1)
+    # The least value of each cell: sorted by (cell, value), the first of each cell.
+    order = np.lexsort((D2, cell))
+    first = order[np.concatenate([[True], cell[order][1:] != cell[order][:-1]])]
+    at = np.empty(len(cells.v), np.intp)
+    at[cell[first]] = first
+    best = at[rows]
+    L, m = data.configuration_map(v[best], seg[best], cfg[best])
+    centre = np.stack([R1[best], r1[best]], axis=1)
+    return D2[best], _quadratic_values(L, m, centre, h)
 
 
 def _cell_upper_bounds(Q: FloatArray) -> FloatArray:
@@ -732,6 +782,8 @@ def _corner_maps(
 
 #: The corner maps (:func:`_corner_maps`) of some cells of a level, by their indices.
 _MapsOf = Callable[[IntArray], tuple[list[FloatArray], list[FloatArray]]]
+#: The centre values and quadratics (:func:`_centre_values`) of some cells of a level.
+_CentresOf = Callable[[IntArray], tuple[FloatArray, FloatArray]]
 
 
 def _settle_undecided(
@@ -739,7 +791,7 @@ def _settle_undecided(
     cells: _Cells,
     und: IntArray,
     H: FloatArray,
-    bounds: tuple[_MapsOf, FloatArray, FloatArray, FloatArray],
+    bounds: tuple[_MapsOf, _CentresOf, FloatArray, FloatArray, FloatArray],
     h: float,
     d: float,
     tau: float,
@@ -751,10 +803,15 @@ def _settle_undecided(
     Before the band level: the first level at which :data:`PASS_FRACTION` of them pass
     (or the last) becomes the band; the others (near kinks) go on alone. After it: kink
     cells that pass, or reach the last level, are kept with their bounds (:class:`_Final`).
-    ``bounds``: the corner maps of given cells, the cells' :func:`_cell_quadratics` (rows
-    ``und`` at least), their rectangles and ``kappa``.
+    ``bounds``: the corner maps and the centre values of given cells, the cells'
+    :func:`_cell_quadratics` (rows ``und`` at least), their rectangles and ``kappa``.
+
+    A band whose cells are split at their centres into four triangles (circumradius
+    ``h / 2``: a lower bound ``kappa h^2 / 4`` below ``ell`` instead of ``kappa h^2 / 2``) is
+    taken when the band of two triangles a cell does not pass at this level but that one
+    does: one evaluation more per band cell for a band a level coarser.
     """
-    maps_of, Q, rect, kap = bounds
+    maps_of, centres_of, Q, rect, kap = bounds
     budget = gap_budget(d, tau)
 
     def own_bounds(sub: IntArray) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -779,15 +836,27 @@ def _settle_undecided(
     # On the band the polygons follow the linear interpolant ell of H: from outside
     # ell - kappa h^2 / 2 <= LB, from inside ell + E >= UB (E the band's largest excess),
     # a gap of E + kappa h^2 / 2 (module docstring).
-    excess = _band_excess(H[und], Q[und])
-    band_gap = excess + 0.5 * kap[und] * h * h
-    passes = band_gap <= budget
-    if not (passes.mean() >= PASS_FRACTION or last):
-        return und
+    values = H[und]
+    k_min = float(kap[und].min())
+    if last or 0.5 * k_min * h * h <= budget:
+        excess = _band_excess(values, Q[und])
+        band_gap = excess + 0.5 * kap[und] * h * h
+        passes = band_gap <= budget
+    if not (last or (0.5 * k_min * h * h <= budget and passes.mean() >= PASS_FRACTION)):
+        if not 0.25 * k_min * h * h <= budget:
+            return und
+        Hc, Qc = centres_of(und)
+        values = np.concatenate([values, Hc[:, None]], axis=1)
+        excess = _centred_excess(values, np.concatenate([Q[und], Qc[:, None]], axis=1))
+        band_gap = excess + 0.25 * kap[und] * h * h
+        passes = band_gap <= budget
+        if not passes.mean() >= PASS_FRACTION:
+            return und
+        tree.band_centred = True
     tree.band_level = level
     good, bad = und[passes], und[~passes]
     tree.band = np.stack([cells.v[good], cells.x[good], cells.y[good]], axis=1)
-    tree.band_values = H[good]
+    tree.band_values = values[passes]
     np.maximum.at(tree.band_error, cells.v[good], excess[passes])
     if len(good):
         tree.worst = max(tree.worst, clearance_error(float(band_gap[passes].max()), d))
@@ -932,11 +1001,14 @@ def _quadtree(
         split = np.zeros(n_cells, bool)
         und = np.flatnonzero(~forbidden & ~allowed)
         last = level == max_level
-        # The criterion needs kappa h^2 / 2 <= tau d: no use trying before.
-        if len(und) and (last or in_kink or 0.5 * float(var.kappa.min()) * h * h <= budget):
+        # The criterion needs kappa h^2 / 4 <= tau (2 d - tau) (a centred band): no use
+        # trying before.
+        if len(und) and (last or in_kink or 0.25 * float(var.kappa.min()) * h * h <= budget):
             rest = und[~below[und]]
             Q[rest] = _cell_quadratics(data, cells, corners, h, origin, rest)
-            bounds = (partial(_corner_maps, data, corners), Q, rect, kap)
+            maps_of = partial(_corner_maps, data, corners)
+            centres_of = partial(_centre_values, data, cells, h, origin)
+            bounds = (maps_of, centres_of, Q, rect, kap)
             split[_settle_undecided(tree, cells, und, H, bounds, h, d, tau, level, last)] = True
         elif len(und):
             split[und] = True
@@ -1009,6 +1081,27 @@ def _band_excess(H: FloatArray, Q: FloatArray) -> FloatArray:
             [Ht, np.stack([(Ht[:, i] + Ht[:, j]) / 2 for i, j in pairs_], axis=1)], axis=1
         )
         R = Q[:, list(tri)][:, :, _triangle_points(tri)] - ell[:, None, :]
+        excess = np.maximum(excess, np.minimum(one, _blended_excess(R)))
+    return excess
+
+
+def _centred_excess(H: FloatArray, Q: FloatArray) -> FloatArray:
+    """As :func:`_band_excess` on the four triangles of each cell split at its centre
+    (:data:`_CENTRED_TRIANGLES`): ``H`` (n, 5) the values at the corners and the centre,
+    ``Q`` (n, 5, 13) the quadratics of their configurations (:func:`_cell_quadratics`, the
+    centre's last)."""
+    rows = np.arange(len(H))
+    excess = np.zeros(len(H))
+    pairs_ = ((0, 1), (0, 2), (1, 2))
+    for tri in _CENTRED_TRIANGLES:
+        pts = _triangle_points(tri)
+        Ht = H[:, list(tri)]
+        pick = np.asarray(tri)[np.argmin(Ht, axis=1)]
+        one = (Q[rows, pick][:, pts[:3]] - Ht).max(axis=1)
+        ell = np.concatenate(
+            [Ht, np.stack([(Ht[:, i] + Ht[:, j]) / 2 for i, j in pairs_], axis=1)], axis=1
+        )
+        R = Q[:, list(tri)][:, :, pts] - ell[:, None, :]
         excess = np.maximum(excess, np.minimum(one, _blended_excess(R)))
     return excess
 
@@ -1180,10 +1273,12 @@ def _band_pieces(
 ) -> tuple[IntArray, ObjectArray]:
     """Marching triangles: where the linear interpolant of ``values`` (n, 4) at the band
     cells' corners is negative (``<= 0`` if ``inclusive``), two triangles a cell (one
-    square where all four corners are inside, nothing where none is).
+    square where all four corners are inside, nothing where none is). With values (n, 5),
+    the last at the cell's centre, four triangles a cell (:data:`_CENTRED_TRIANGLES`).
 
     Edge crossings are computed from the edge's ends in a fixed order, so neighbouring
-    pieces share their vertices exactly.
+    pieces share their vertices exactly. Vertices are on the grid of half cells (a corner
+    ``(i, j)`` at ``(2 i, 2 j) hb / 2``, bit for bit ``(i, j) hb``).
     """
     inside4 = values <= 0.0 if inclusive else values < 0.0
     full = inside4.all(axis=1)
@@ -1200,9 +1295,14 @@ def _band_pieces(
     n = len(band)
     if n == 0:
         return np.concatenate(owners), np.concatenate(polys)
-    ci = band[:, 1, None] + _CORNERS[None, :, 0]
-    cj = band[:, 2, None] + _CORNERS[None, :, 1]
-    for tri in _TRIANGLES:
+    centred = values.shape[1] == 5
+    ci = 2 * (band[:, 1, None] + _CORNERS[None, :, 0])
+    cj = 2 * (band[:, 2, None] + _CORNERS[None, :, 1])
+    if centred:
+        ci = np.concatenate([ci, 2 * band[:, 1, None] + 1], axis=1)
+        cj = np.concatenate([cj, 2 * band[:, 2, None] + 1], axis=1)
+    half = 0.5 * hb
+    for tri in _CENTRED_TRIANGLES if centred else _TRIANGLES:
         Ii = ci[:, list(tri)]
         Jj = cj[:, list(tri)]
         w = values[:, list(tri)]
@@ -1211,7 +1311,7 @@ def _band_pieces(
         keep = []
         for k in range(3):
             a, b = k, (k + 1) % 3
-            pts.append(np.stack([origin[0] + Ii[:, a] * hb, origin[1] + Jj[:, a] * hb], axis=1))
+            pts.append(np.stack([origin[0] + Ii[:, a] * half, origin[1] + Jj[:, a] * half], axis=1))
             keep.append(inside[:, a])
             # Canonical order of the edge's ends: the smaller (i, j) first.
             first_a = (Ii[:, a] < Ii[:, b]) | ((Ii[:, a] == Ii[:, b]) & (Jj[:, a] < Jj[:, b]))
@@ -1224,8 +1324,8 @@ def _band_pieces(
             crosses = inside[:, a] != inside[:, b]
             with np.errstate(divide="ignore", invalid="ignore"):
                 t = np.where(crosses, wp / (wp - wq), 0.0)
-            px, py = origin[0] + P_i * hb, origin[1] + P_j * hb
-            qx, qy = origin[0] + Q_i * hb, origin[1] + Q_j * hb
+            px, py = origin[0] + P_i * half, origin[1] + P_j * half
+            qx, qy = origin[0] + Q_i * half, origin[1] + Q_j * half
             pts.append(np.stack([px + t * (qx - px), py + t * (qy - py)], axis=1))
             keep.append(crosses)
         P = np.stack(pts, axis=1)  # (n, 6, 2)
@@ -1376,9 +1476,11 @@ def _variant_forbidden(
     hb = h0 / 2**leaves.band_level
     origin = (xmin, ymin)
     d2 = d * d
+    # ell - kappa R^2 <= LB, R the triangles' circumradius: h / sqrt(2), h / 2 centred.
+    shift = (0.25 if leaves.band_centred else 0.5) * kappa * hb * hb
     if conservative:
         boxes = leaves.forbidden
-        values = leaves.band_values - 0.5 * kappa * hb * hb - d2
+        values = leaves.band_values - shift - d2
         _, pieces = _band_pieces(leaves.band, values, False, origin, hb)
         _, fpolys = _final_polygons(leaves.kink_final, d, "outer")
     else:
