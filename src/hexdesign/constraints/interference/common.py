@@ -41,8 +41,10 @@ FIRST_CELLS = 16
 MAX_LEVEL = 24
 # Share of the undecided cells that must meet the error criterion at the band level.
 PASS_FRACTION = 0.97
-# Closed-form evaluations done at once.
-CHUNK = 16384
+# Closed-form evaluations done at once: the thick-link clearance (about 60 temporaries a
+# row) is fastest with its working arrays in the cache, about 1.0 us a row at 4096 and
+# 8192 against 1.7 us at 16384 (200,000 of the thick-links example's vertices).
+CHUNK = 8192
 
 
 def applies(problem: Problem) -> bool:

@@ -154,23 +154,25 @@ def _min_over_lambda(
     ff, fu, fv, fg = dot3(f0, f0), dot3(f0, ui0), dot3(f0, uj0), dot3(f0, g)
     uu, uv, ug = dot3(ui0, ui0), dot3(ui0, uj0), dot3(ui0, g)
     vv, vg, gg = dot3(uj0, uj0), dot3(uj0, g), dot3(g, g)
-    best = np.full(len(f0), np.inf)
-    bs, bt, bl = np.zeros(len(f0)), np.zeros(len(f0)), np.zeros(len(f0))
+    n = len(f0)
+    # The 12 candidates' parameters and values, rows in the order they are generated.
+    cand_s, cand_t, cand_l = np.empty((12, n)), np.empty((12, n)), np.empty((12, n))
+    cand_v = np.empty((12, n))
+    count = 0
 
     def candidate(s: FloatArray | float, t: FloatArray | float, lam: FloatArray) -> None:
-        s = np.clip(s, s0, s1)
-        t = np.clip(t, t0, t1)
-        lam = np.clip(lam, 0.0, 1.0)
+        nonlocal count
+        s = np.minimum(np.maximum(s, s0), s1)
+        t = np.minimum(np.maximum(t, t0), t1)
+        lam = np.minimum(np.maximum(lam, 0.0), 1.0)
         w = lam * (s - t)
         val = (
             ff + s * s * uu + t * t * vv + w * w * gg
             + 2.0 * (s * fu - t * fv + w * fg - s * t * uv + s * w * ug - t * w * vg)
         )  # fmt: skip
-        better = val < best
-        np.copyto(best, val, where=better)
-        np.copyto(bs, s, where=better)
-        np.copyto(bt, t, where=better)
-        np.copyto(bl, lam, where=better)
+        cand_s[count], cand_t[count], cand_l[count] = s, t, lam
+        cand_v[count] = val
+        count += 1
 
     def safe(
         num: FloatArray, den: FloatArray, ok: BoolArray | bool, fallback: FloatArray | float
@@ -241,6 +243,15 @@ def _min_over_lambda(
         den = a * c - b * b
         ok = den > 1e-13 * a * c
         candidate(safe(b * d2 - c * d1, den, ok, s0), safe(a * d2 - b * d1, den, ok, t0), lam_c)
+    # The least candidate (the first of equal ones; NaN never wins, a row of NaN gives 0).
+    assert count == len(cand_v)
+    vals = np.where(np.isnan(cand_v), np.inf, cand_v)
+    win = np.argmin(vals, axis=0)
+    cols = np.arange(n)
+    found = vals[win, cols] < np.inf
+    bs = np.where(found, cand_s[win, cols], 0.0)
+    bt = np.where(found, cand_t[win, cols], 0.0)
+    bl = np.where(found, cand_l[win, cols], 0.0)
     # The winner again from the vectors: the Gram form loses digits near contact.
     f = f0 + bs[:, None] * ui0 - bt[:, None] * uj0 + (bl * (bs - bt))[:, None] * g
     return dot3(f, f), bs, bt, bl
