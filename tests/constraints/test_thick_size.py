@@ -3,7 +3,9 @@ reproducers of issue 15 as named cases of the same certified computation."""
 
 from __future__ import annotations
 
+import tracemalloc
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -16,10 +18,44 @@ DATA = Path(__file__).parents[1] / "data"
 
 def test_estimate_grows_with_pairs_segments_and_precision() -> None:
     w = (0.0, 0.0, 40.0, 40.0)
-    base = thick.expected_bytes(10, 5, 1.0, w, 4e-3)
-    assert thick.expected_bytes(20, 5, 1.0, w, 4e-3) == 2 * base
-    assert thick.expected_bytes(10, 10, 1.0, w, 4e-3) == 2 * base
-    assert thick.expected_bytes(10, 5, 1.0, w, 4e-3 / 16) >= 4 * base  # two levels deeper
+
+    def e(pairs: int, segments: int, tau: float = 4e-3) -> int:
+        return thick.expected_bytes(pairs, segments, 1.0, w, tau)
+
+    # The pairs run one after the other: a pair adds only what it keeps, the same for each.
+    kept = e(1, 5) - e(0, 5)
+    assert 0 < kept and e(20, 5) - e(10, 5) == 10 * kept
+    assert e(20, 5) < 2 * e(10, 5)
+    # One pair's working arrays: a part per cell and a part per (cell, segment) row.
+    per_segment = e(0, 6) - e(0, 5)
+    assert per_segment > 0 and e(0, 10) - e(0, 5) == 5 * per_segment
+    assert e(10, 5, 4e-3 / 16) >= 4 * e(10, 5)  # two levels deeper
+
+
+@pytest.mark.parametrize(
+    "name", ["slow_flat_thick.yaml", "slow_thick_links_7legs.yaml", "slow_thick_links_8legs.yaml"]
+)
+def test_estimate_bounds_the_measured_peak(name: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    # The estimate that decides the refusal is above the peak of the arrays actually
+    # allocated (tracemalloc: numpy's included), the whole region's computation at that.
+    asked: list[int] = []
+    estimate = thick.expected_bytes
+
+    def recorded(*args: Any) -> int:
+        asked.append(estimate(*args))
+        return asked[-1]
+
+    monkeypatch.setattr(thick, "expected_bytes", recorded)
+    problem = load_problem(DATA / name)
+    thick.clear_cache()
+    tracemalloc.start()
+    try:
+        allowable_region(problem)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert len(asked) == 1
+    assert peak <= asked[0]
 
 
 def test_too_large_is_refused_before_any_work(monkeypatch: pytest.MonkeyPatch) -> None:

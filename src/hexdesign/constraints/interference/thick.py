@@ -1362,9 +1362,15 @@ def _band_pieces(
 #: (:func:`expected_bytes`); a larger problem is refused up front. Read at each call.
 MAX_THICK_BYTES = 8 * 2**30
 
-#: Bytes of working arrays per (band cell, segment), measured on the reproducers of
-#: issue 15 (300 to 600; the estimate is meant to be an upper bound).
+#: Bytes of one pair's working arrays per cell of its band level (corner values, bounds,
+#: quadratics) and per (cell, segment) row (the clearance's evaluations); measured with
+#: tracemalloc on the cases of issue 15: 2,100 to 4,000 bytes a cell with 1 or 2
+#: segments, 6,600 with 17 (the estimate is meant to be an upper bound).
+_BYTES_PER_CELL = 8192
 _BYTES_PER_CELL_SEGMENT = 1024
+#: Bytes kept per band-level cell of every pair until the call ends (its leaves and
+#: forbidden set; measured: under 60).
+_BYTES_KEPT_PER_CELL = 256
 
 
 def expected_bytes(
@@ -1373,15 +1379,18 @@ def expected_bytes(
     """An estimate of the quadtree's peak working memory, in bytes, before it runs.
 
     The band level ``L`` is where ``kappa h^2 / 2 <= tau d`` first holds (``kappa <= 4``
-    for unit directions); the band has about ``4 FIRST_CELLS 2^L`` cells per variant
-    (a boundary crossing the window), each with up to every segment.
+    for unit directions; the band is never finer); the band has about
+    ``4 FIRST_CELLS 2^L`` cells per variant (a boundary crossing the window), each with up
+    to every segment. The variants' quadtrees run one after the other, so the peak is the
+    working arrays of one variant plus what every variant keeps (its leaves).
     """
     xmin, ymin, xmax, ymax = window[:4]
     h0 = max(xmax - xmin, ymax - ymin) / FIRST_CELLS
     h_band = math.sqrt(2.0 * tau * d / 4.0)
     level = min(MAX_LEVEL, max(0, math.ceil(math.log2(max(h0 / h_band, 1.0)))))
-    cells = n_variants * 4 * FIRST_CELLS * 2**level
-    return int(cells * n_segments * _BYTES_PER_CELL_SEGMENT)
+    cells = 4 * FIRST_CELLS * 2**level  # per variant
+    working = cells * (_BYTES_PER_CELL + n_segments * _BYTES_PER_CELL_SEGMENT)
+    return int(working + n_variants * cells * _BYTES_KEPT_PER_CELL)
 
 
 def thick_regions(
