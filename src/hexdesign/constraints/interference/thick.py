@@ -455,22 +455,34 @@ def _cell_lower_bound(
     if len(rest) == 0:
         return out
     D2, kappa, h = D2[rest], kappa[rest], h[rest]
-    local = (_CORNERS[None].astype(float) - 0.5) * h[:, None, None]  # (n, 4, 2)
-    tri_min = np.full(len(D2), np.inf)
     v0, v1, v2, v3 = D2[:, 0], D2[:, 1], D2[:, 2], D2[:, 3]
     # The planes through the corners of each triangle, in closed form (corners at
-    # (+-h/2, +-h/2) from the centre): both take (v0 + v2) / 2 at the centre.
-    alpha = 0.5 * (v0 + v2)
-    slopes = (
-        np.stack([v1 - v0, v2 - v1], axis=1) / h[:, None],
-        np.stack([v2 - v3, v3 - v0], axis=1) / h[:, None],
-    )
-    for tri, beta in zip(_TRIANGLES, slopes, strict=True):
-        P = local[:, list(tri)]
-        star = -beta / (2.0 * kappa[:, None])
-        u = _project_to_triangle(star, P[:, 0], P[:, 1], P[:, 2])
-        val = alpha + np.sum(beta * u, axis=1) + kappa * np.sum(u * u, axis=1) - 0.5 * kappa * h**2
-        tri_min = np.minimum(tri_min, val)
+    # (+-c, +-c) from the centre, c = h / 2): both take (v0 + v2) / 2 at the centre.
+    alpha = 0.5 * (v0 + v2) - 0.5 * kappa * h * h
+    c = 0.5 * h
+    tri_min = np.full(len(D2), np.inf)
+
+    def lb(bx: FloatArray, by: FloatArray, x: FloatArray, y: FloatArray) -> FloatArray:
+        return alpha + bx * x + by * y + kappa * (x * x + y * y)
+
+    # The least of the convex LB over a triangle: at the unconstrained minimiser if it is
+    # inside, else on an edge, at the minimiser's projection on it. Triangle (0, 1, 2) is
+    # -c <= y <= x <= c, triangle (0, 2, 3) is -c <= x <= y <= c; both have the diagonal.
+    for bx, by, low in (
+        ((v1 - v0) / h, (v2 - v1) / h, True),
+        ((v2 - v3) / h, (v3 - v0) / h, False),
+    ):
+        sx, sy = -bx / (2.0 * kappa), -by / (2.0 * kappa)
+        t = np.clip(0.5 * (sx + sy), -c, c)
+        best = lb(bx, by, t, t)
+        px, py = np.clip(sx, -c, c), np.clip(sy, -c, c)
+        edge = (bx, by, c, py) if low else (bx, by, -c, py)  # x = c, or x = -c
+        best = np.minimum(best, lb(*edge))
+        edge = (bx, by, px, -c) if low else (bx, by, px, c)  # y = -c, or y = c
+        best = np.minimum(best, lb(*edge))
+        inside = (-c <= sy) & (sy <= sx) & (sx <= c) if low else (-c <= sx) & (sx <= sy) & (sy <= c)
+        best = np.where(inside, np.minimum(best, lb(bx, by, sx, sy)), best)
+        tri_min = np.minimum(tri_min, best)
     out[rest] = np.maximum(out[rest], tri_min)
     return out
 
