@@ -156,8 +156,7 @@ def _min_over_lambda(
     vv, vg, gg = dot3(uj0, uj0), dot3(uj0, g), dot3(g, g)
     n = len(f0)
     # The 12 candidates' parameters and values, rows in the order they are generated.
-    cand_s, cand_t, cand_l = np.empty((12, n)), np.empty((12, n)), np.empty((12, n))
-    cand_v = np.empty((12, n))
+    cand_s, cand_t, cand_l, cand_v = np.empty((4, 12, n))
     count = 0
 
     def candidate(s: FloatArray | float, t: FloatArray | float, lam: FloatArray) -> None:
@@ -244,14 +243,11 @@ def _min_over_lambda(
         ok = den > 1e-13 * a * c
         candidate(safe(b * d2 - c * d1, den, ok, s0), safe(a * d2 - b * d1, den, ok, t0), lam_c)
     # The least candidate (the first of equal ones; NaN never wins, a row of NaN gives 0).
-    assert count == len(cand_v)
     vals = np.where(np.isnan(cand_v), np.inf, cand_v)
     win = np.argmin(vals, axis=0)
     cols = np.arange(n)
     found = vals[win, cols] < np.inf
-    bs = np.where(found, cand_s[win, cols], 0.0)
-    bt = np.where(found, cand_t[win, cols], 0.0)
-    bl = np.where(found, cand_l[win, cols], 0.0)
+    bs, bt, bl = (np.where(found, c[win, cols], 0.0) for c in (cand_s, cand_t, cand_l))
     # The winner again from the vectors: the Gram form loses digits near contact.
     f = f0 + bs[:, None] * ui0 - bt[:, None] * uj0 + (bl * (bs - bt))[:, None] * g
     return dot3(f, f), bs, bt, bl
