@@ -322,10 +322,13 @@ def test_line_in_cone_matches_sampling(p, d, c, half):
     t = np.linspace(-50, 50, 20001)
     w = np.asarray(p)[None] + t[:, None] * np.asarray(d)[None]
     ok = w @ c_unit >= k * np.linalg.norm(w, axis=1) - 1e-9
-    inside = (t >= lo[0] - 1e-6) & (t <= hi[0] + 1e-6)
-    assert not (inside & ~ok).any()
+    # Every sample of the interval is in the cone (the interval itself: a sample just
+    # past an end, within a slack on t, is outside by up to the slope times the slack,
+    # which failed about 1 draw in 5,000 before though the interval was right).
+    assert not ((t >= lo[0]) & (t <= hi[0]) & ~ok).any()
+    # Every sample well inside the cone is in the interval (grown by a slack on t).
     strict = w @ c_unit >= k * np.linalg.norm(w, axis=1) + 1e-6
-    assert not (strict & ~inside).any()
+    assert not (strict & ~((t >= lo[0] - 1e-6) & (t <= hi[0] + 1e-6))).any()
 
 
 # --------------------------------------------------------------------------- the kind
