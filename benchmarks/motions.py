@@ -80,7 +80,7 @@ def _region(problem, tolerance: float):
     c = time.process_time()
     r = hexdesign.allowable_region(problem, tolerance=tolerance, bound="inner")
     cpu = time.process_time() - c
-    turning = _cached_turning(problem, r.window.bounds, tolerance * r.window.size)
+    turning = _cached_turning(problem, r.window.bounds, tolerance * r.window.size)[0]
     return r, cpu, turning.nodes
 
 
