@@ -85,9 +85,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         # The reader left (`hexdesign design p.yaml | head`): no message, and no
         # second error when Python flushes stdout at exit; the code a program
         # stopped by SIGPIPE has.
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
-        os.close(devnull)
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            os.close(devnull)
+        except (OSError, ValueError):  # a stdout with no descriptor (io.UnsupportedOperation)
+            pass
         return EXIT_PIPE
     except UsageError as exc:
         print_error(str(exc), debug)
