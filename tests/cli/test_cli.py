@@ -270,3 +270,16 @@ def test_a_reader_that_leaves_early_stops_it_quietly_with_141():
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=60) == 141
     assert err == ""
+
+
+def test_a_closed_stream_without_a_descriptor_also_gives_141(monkeypatch):
+    """In process, a stdout whose writes fail with EPIPE and that has no descriptor."""
+    import io
+    import sys
+
+    class Closed(io.StringIO):
+        def write(self, s):
+            raise BrokenPipeError(32, "Broken pipe")
+
+    monkeypatch.setattr(sys, "stdout", Closed())
+    assert main(["examples", "demo"]) == 141
