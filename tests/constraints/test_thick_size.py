@@ -89,3 +89,43 @@ def test_eight_legs_reproducer_says_why_legs_are_empty() -> None:
     regions = allowable_region(load_problem(DATA / "slow_thick_links_8legs.yaml"))
     empty = [i for i, leg in enumerate(regions.legs) if leg.is_empty]
     assert empty and all(regions.leg_reasons[i] for i in empty)
+
+
+def test_seven_legs_reproducer_bounds_are_nested_and_explain_the_empty_legs() -> None:
+    # `region slow_thick_links_7legs.yaml --bounds` (145 s once; about 2 s now): inner
+    # inside outer leg by leg; every design sampled between them has a clearance
+    # within tau of the diameter (the brute force, from the 3-D geometry); every
+    # empty leg named with the pair that interferes.
+    import numpy as np
+    import shapely
+    from tests import bruteforce_interference as bf
+
+    from hexdesign.constraints.interference import clearance_tolerance
+
+    problem = load_problem(DATA / "slow_thick_links_7legs.yaml")
+    inner = allowable_region(problem, bound="inner")
+    outer = allowable_region(problem, bound="outer")
+    assert len(inner.legs) == len(outer.legs) == 7
+    tau = clearance_tolerance(inner.error_bound, inner.window.bounds)
+    e = bf.sampling_error(problem, 97)
+    d = problem.interference.link_diameter
+    rng = np.random.default_rng(7)
+    sampled = 0
+    for k in range(7):
+        a = inner.kinds["interference"].legs[k]
+        b = outer.kinds["interference"].legs[k]
+        assert a.difference(b).area <= 1e-9 * max(b.area, 1.0)
+        band = b.difference(a)
+        if band.is_empty or band.area == 0.0:
+            continue
+        x0, y0, x1, y1 = band.bounds
+        xy = rng.uniform((x0, y0), (x1, y1), size=(200_000, 2))
+        xy = xy[shapely.contains_xy(band, xy[:, 0], xy[:, 1])][:150]
+        mine = [p for p, pair in enumerate(bf.leg_pairs(problem)) if k in (pair.i, pair.j)]
+        m = bf.clearance(problem, xy[:, 0], xy[:, 1], 97)[:, mine].min(axis=1) - d
+        assert (m >= -tau - 1e-9).all() and (m <= tau + e + 1e-9).all()
+        sampled += len(xy)
+    assert sampled > 100
+    empty = [i for i, leg in enumerate(inner.legs) if leg.is_empty]
+    assert empty and len(empty) < 7
+    assert all("interfere" in inner.leg_reasons[i] for i in empty)
