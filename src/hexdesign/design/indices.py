@@ -601,15 +601,29 @@ def _condition_classes(
     gram = _columns(stack)
     delta = delta.reshape(flat)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        top_lo, top_hi = _top_eigenvalue(stack)
-        # Weyl: kappa <= (smax + delta) / (smin - delta) <= good_at where smin >= t.
-        smax_hi = np.sqrt(top_hi)
-        t = delta + (smax_hi + delta) / good_at
-        good = _positive_definite(gram, t * t + 1e-12 * top_hi)
-        # kappa >= (smax - delta) / (smin + delta) >= bad_at where smin <= t.
-        t = (np.sqrt(top_lo * (1.0 - 1e-12)) - delta) / bad_at - delta
-        finite = np.isfinite(t) & np.isfinite(top_hi)
-        bad = finite & (t > 0.0) & ~_positive_definite(gram, t * t - 1e-12 * top_hi)
+        # One factorisation pass for the three tests: the certificate of sigma_max's
+        # bound (high I - G, see _top_candidates) and the Weyl tests computed with that
+        # bound; where the certificate fails (rare), the tests are redone below with
+        # the eigenvalue decomposition's bounds.
+        top_lo, top_hi, candidate, finite_trace = _top_candidates(stack)
+        good_shift, bad_shift, bad_possible = _weyl_shifts(top_lo, top_hi, delta, good_at, bad_at)
+        tests = _positive_definite(
+            np.concatenate([-gram, gram, gram], axis=-1),
+            np.concatenate([-candidate, good_shift, bad_shift]),
+        )
+        sure, good, bad = tests[:flat], tests[flat : 2 * flat], tests[2 * flat :]
+        bad = bad_possible & ~bad
+        redo = ~sure & finite_trace
+        if redo.any():
+            top = np.linalg.eigvalsh(stack[redo])[:, -1]
+            top_hi[redo] = top * (1.0 + 1e-12)
+            top_lo[redo] = np.minimum(top_lo[redo], top)
+            g_shift, b_shift, b_possible = _weyl_shifts(
+                top_lo[redo], top_hi[redo], delta[redo], good_at, bad_at
+            )
+            sub = gram[..., redo]
+            good[redo] = _positive_definite(sub, g_shift)
+            bad[redo] = b_possible & ~_positive_definite(sub, b_shift)
     if h.any():
         bad |= _small_moment_bad(stack, mom, du, qn, np.abs(k0) + dk, bad_at)
     good_box = ok & np.all(good.reshape(shape), axis=1)
@@ -676,15 +690,19 @@ def _positive_definite(gram: FloatArray, shift: FloatArray) -> NDArray[np.bool_]
     return ok
 
 
-def _top_eigenvalue(stack: FloatArray, *, slack: float = 1e-2) -> tuple[FloatArray, FloatArray]:
-    """Bounds ``(low, high)`` on the largest eigenvalue of each of N symmetric PSD matrices.
+def _top_candidates(
+    stack: FloatArray, *, slack: float = 1e-2
+) -> tuple[FloatArray, FloatArray, FloatArray, NDArray[np.bool_]]:
+    """Bounds on the largest eigenvalue of each of N symmetric PSD matrices, before their
+    certificate: ``(low, high, candidate, finite)``.
 
     ``stack`` is (N, k, k). ``low`` is the Rayleigh quotient of ``G^24 e_j``
     (``G^8`` by squaring, scaled by its trace; ``j`` the largest diagonal entry of
-    ``G^8``); ``high`` is ``low (1 + slack)``, certified by
-    :func:`_positive_definite` of ``high I - G`` (widened by 1e-12), or the
-    eigenvalue decomposition's largest eigenvalue (widened by 1e-12) where that
-    fails.
+    ``G^8``); ``candidate`` is ``low (1 + slack)``, the bound to certify (``high I - G``
+    positive definite with ``high = candidate``); ``high`` is ``candidate``
+    widened by 1e-12 (infinite where the trace is not finite, ``low`` 0 there);
+    ``finite`` is where the trace is finite. Where the certificate fails, the
+    caller replaces ``high`` and ``low`` by the eigenvalue decomposition's.
     """
     trace = np.trace(stack, axis1=1, axis2=2)
     power = stack / np.where(trace > 0.0, trace, 1.0)[:, None, None]
@@ -693,7 +711,7 @@ def _top_eigenvalue(stack: FloatArray, *, slack: float = 1e-2) -> tuple[FloatArr
     # The column of G^8 of largest diagonal: its Rayleigh quotient under G^8 is at
     # least lambda_max^8 / k, so the iterations start well inside the top eigenspace.
     diagonal = np.diagonal(power, axis1=1, axis2=2)
-    v = np.take_along_axis(power, np.argmax(diagonal, axis=1)[:, None, None], axis=2)[..., 0]
+    v = power[np.arange(len(power)), :, np.argmax(diagonal, axis=1)]
     for _ in range(2):
         v = np.einsum("nij,nj->ni", power, v)
         norm = np.sqrt(np.sum(v * v, axis=-1))
@@ -701,18 +719,32 @@ def _top_eigenvalue(stack: FloatArray, *, slack: float = 1e-2) -> tuple[FloatArr
     w = np.einsum("nij,nj->ni", stack, v)
     low = np.sum(v * w, axis=-1) / np.maximum(np.sum(v * v, axis=-1), 1e-300)
     low = np.maximum(low, 0.0)
-    high = low * (1.0 + slack)
-    sure = _positive_definite(-_columns(stack), -high)
-    high = high * (1.0 + 1e-12)
+    candidate = low * (1.0 + slack)
+    high = candidate * (1.0 + 1e-12)
     finite = np.isfinite(trace)
     high[~finite] = np.inf
     low[~finite] = 0.0
-    redo = ~sure & finite
-    if redo.any():
-        top = np.linalg.eigvalsh(stack[redo])[:, -1]
-        high[redo] = top * (1.0 + 1e-12)
-        low[redo] = np.minimum(low[redo], top)
-    return low, high
+    return low, high, candidate, finite
+
+
+def _weyl_shifts(
+    top_lo: FloatArray, top_hi: FloatArray, delta: FloatArray, good_at: float, bad_at: float
+) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
+    """The shifts of :func:`_condition_classes`'s two tests of ``J_L^T J_L``, and where the
+    second can decide.
+
+    Weyl: ``kappa <= (smax + delta) / (smin - delta) <= good_at`` where
+    ``smin >= t`` with ``t = delta + (smax_hi + delta) / good_at`` (good where
+    ``gram - (t^2 + 1e-12 top_hi) I`` is positive definite); ``kappa >= (smax -
+    delta) / (smin + delta) >= bad_at`` where ``smin <= t`` with ``t = (smax_lo -
+    delta) / bad_at - delta`` (bad where that ``t`` is finite and positive and
+    ``gram - (t^2 - 1e-12 top_hi) I`` is not positive definite).
+    """
+    t = delta + (np.sqrt(top_hi) + delta) / good_at
+    good_shift = t * t + 1e-12 * top_hi
+    t = (np.sqrt(top_lo * (1.0 - 1e-12)) - delta) / bad_at - delta
+    possible = np.isfinite(t) & np.isfinite(top_hi) & (t > 0.0)
+    return good_shift, t * t - 1e-12 * top_hi, possible
 
 
 def _rayleigh_top(stack: FloatArray, iterations: int = 1) -> FloatArray:
@@ -722,7 +754,7 @@ def _rayleigh_top(stack: FloatArray, iterations: int = 1) -> FloatArray:
     (any Rayleigh quotient is at most the largest eigenvalue).
     """
     diagonal = np.diagonal(stack, axis1=1, axis2=2)
-    v = np.take_along_axis(stack, np.argmax(diagonal, axis=1)[:, None, None], axis=2)[..., 0]
+    v = stack[np.arange(len(stack)), :, np.argmax(diagonal, axis=1)]
     for _ in range(iterations):
         norm = np.sqrt(np.sum(v * v, axis=-1))
         v = v / np.where(norm > 0.0, norm, 1.0)[:, None]
