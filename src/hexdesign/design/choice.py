@@ -942,6 +942,8 @@ def _conditioned_disc(
             return False
         known = level + 1 < len(levels)
         if known:
+            # Level 0 is the one box of the disc, so when the search goes on every box
+            # of level 1 is kept: ``parent`` indexes whole levels, as ``undecided`` does.
             every, half, parent = levels[level + 1]
             pick = undecided[parent]
             boxes, classes = every[pick], decided[ends[level + 1] : ends[level + 2]][pick]
@@ -1002,7 +1004,7 @@ def well_conditioned(
     trajectories sampled at ``samples`` lambdas a segment, moment columns divided
     by ``length``, default the neutral length) of at most ``max_condition``.
     Only the nodes of cells that meet the region count; blocks of them are decided
-    at once by :func:`hexdesign.design.indices.condition_bounds` (certified at the
+    at once by :func:`hexdesign.design.indices.condition_classes` (certified at the
     same sampled poses, so the cells are those of evaluating every node).
 
     Returns
