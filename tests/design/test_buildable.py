@@ -316,6 +316,8 @@ def test_well_conditioned_cells_are_those_of_every_node_evaluated(kmax):
 
 
 def test_well_conditioned_names_the_lowest_when_nothing_is_good():
+    import shapely
+
     from hexdesign.design.choice import well_conditioned
 
     problem = hexdesign.load_problem(EXAMPLES / "demo.yaml")
@@ -325,16 +327,10 @@ def test_well_conditioned_names_the_lowest_when_nothing_is_good():
     assert found.is_empty
     x0, y0, x1, y1 = region.bounds
     nodes = [(x, y) for x in np.linspace(x0, x1, grid + 1) for y in np.linspace(y0, y1, grid + 1)]
-    inside = [(x, y) for x, y in nodes if region.covers(shapely_point(x, y))]
+    inside = [(x, y) for x, y in nodes if region.covers(shapely.Point(x, y))]
     expected = min(_neutral_condition(problem, x, y) for x, y in inside)
     assert lowest == pytest.approx(expected, rel=1e-9)
     assert lowest > 1.5
-
-
-def shapely_point(x, y):
-    import shapely
-
-    return shapely.Point(x, y)
 
 
 def _neutral_condition(problem, R1, r1):

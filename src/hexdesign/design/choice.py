@@ -782,15 +782,11 @@ def _lean_conditioned(
             gi, gj = np.meshgrid(i, j, indexing="ij")
             boxes = shapely.box(xs[gi], ys[gj], xs[gi] + dx[gi], ys[gj] + dy[gj])
             near[gi, gj] = shapely.intersects(searched, boxes)
-        need = np.zeros_like(known, bool)
-        for di in (0, 1):
-            for dj in (0, 1):
-                need[di : di + CONDITION_GRID, dj : dj + CONDITION_GRID] |= near
+        need = _corner_nodes(near)
         _classify_nodes(
             problem, xs, ys, need & (known == 0), known, req.max_condition, req.length, pose_set
         )
-        good = (known[:-1, :-1] == 1) & (known[1:, :-1] == 1) & (known[:-1, 1:] == 1)
-        good &= known[1:, 1:] == 1
+        good = _all_corners(known == 1)
         bad = near & ~good
         if bad.any():
             bi, bj = np.nonzero(bad)
@@ -803,6 +799,21 @@ def _lean_conditioned(
             return found[0]
         guess = found[0].tolerance
     return None
+
+
+def _corner_nodes(cells: np.ndarray) -> np.ndarray:
+    """The grid nodes that are a corner of some marked cell: (G + 1, G + 1) from (G, G)."""
+    g0, g1 = cells.shape
+    nodes = np.zeros((g0 + 1, g1 + 1), bool)
+    for di in (0, 1):
+        for dj in (0, 1):
+            nodes[di : di + g0, dj : dj + g1] |= cells
+    return nodes
+
+
+def _all_corners(nodes: np.ndarray) -> np.ndarray:
+    """The grid cells whose four corners are marked: (G, G) from (G + 1, G + 1)."""
+    return np.asarray(nodes[:-1, :-1] & nodes[1:, :-1] & nodes[:-1, 1:] & nodes[1:, 1:])
 
 
 def _classify_nodes(
@@ -1023,15 +1034,11 @@ def well_conditioned(
     cells = shapely.box(gx, gy, gx + np.diff(xs)[:, None], gy + np.diff(ys)[None, :])
     shapely.prepare(region)
     near = shapely.intersects(region, cells)  # (grid, grid)
-    need = np.zeros((grid + 1, grid + 1), bool)
-    for di in (0, 1):
-        for dj in (0, 1):
-            need[di : di + grid, dj : dj + grid] |= near
+    need = _corner_nodes(near)
     known = np.zeros(need.shape, np.int8)  # 0 unknown, 1 good, -1 bad
     pose_set = poses(problem, samples=samples)
     _classify_nodes(problem, xs, ys, need, known, max_condition, length, pose_set)
-    good = known == 1
-    keep = near & good[:-1, :-1] & good[1:, :-1] & good[:-1, 1:] & good[1:, 1:]
+    keep = near & _all_corners(known == 1)
     i, j = np.nonzero(keep)
     union = shapely.union_all(cells[i, j]) if len(i) else shapely.Polygon()
     found = polygonal(shapely.intersection(region, union))
