@@ -6,9 +6,11 @@ about all three axes (pivot: the driver's head, 1 m above the platform) with
 +-0.1 m of heave.
 
 * **region**: ``allowable_region(bound="inner")`` at ``tolerance=1e-4`` (both bounds
-  are computed inside; the gap between them is printed, relative to the window),
-  with the default node budget ``hexdesign.motions.MAX_NODES``.
-* **the (time, gap) curve**: the same at other node budgets (CPU seconds: other
+  are computed inside; the gap between them, ``Regions.gap``, the robot's, is printed
+  relative to the window, with the legs' widest band, ``Regions.leg_gaps``), with the
+  default node budget ``hexdesign.motions.MAX_NODES``.
+* **the (time, gap) curve**: the same at other node budgets (``--budgets``, at
+  ``--tolerance``; ``--curve-only`` stops after it) (CPU seconds: other
   work on the machine does not count; the sample rotations reached; the gap and the
   error bound), for the refinement's cost of precision.
 * **the target**: the issue asks for an *error bound* of 1e-4 of the window, and
@@ -84,8 +86,25 @@ def _region(problem, tolerance: float):
     return r, cpu, turning.nodes
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
+    import argparse
     import os
+
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.motions")
+    parser.add_argument(
+        "--tolerance", type=float, default=1e-4, help="the curve's tolerance (default 1e-4)"
+    )
+    parser.add_argument(
+        "--budgets",
+        type=int,
+        nargs="+",
+        default=[1000, 2000, 3000, 4000, 8000],
+        help="the curve's node budgets",
+    )
+    parser.add_argument(
+        "--curve-only", action="store_true", help="the (time, gap) curve alone, then stop"
+    )
+    args = parser.parse_args(argv)
 
     import hexdesign
     from hexdesign.check import check_design
@@ -99,15 +118,19 @@ def main() -> None:
     print("motion base, +-12 deg on 3 axes, heave +-0.1 m, 6 legs, lengths and cones")
     hexdesign.allowable_region(problem, tolerance=1e-2, bound="inner")  # imports, outside the times
     budget = build.MAX_NODES
-    for nodes in (1000, 2000, budget, 4000, 8000):
+    print(f"curve at tolerance {args.tolerance:g}:")
+    for nodes in args.budgets:
         build.MAX_NODES = nodes
-        r, cpu, reached = _region(problem, tolerance)
+        r, cpu, reached = _region(problem, args.tolerance)
         print(
             f"  budget {nodes:5d} nodes: {cpu:5.2f} s CPU, {reached:5d} rotations, "
             f"gap {r.gap / r.window.size:.2e}, error bound {r.error_bound / r.window.size:.2e}"
-            " of the window"
+            f" of the window (legs' widest band {max(r.leg_gaps) / r.window.size:.2e})"
         )
     build.MAX_NODES = budget
+    print(f"load average {os.getloadavg()[0]:.2f}")
+    if args.curve_only:
+        return
     _cached_turning.cache_clear()
     t = time.perf_counter()
     c = time.process_time()
@@ -120,7 +143,8 @@ def main() -> None:
         f"{cpu_region:.2f} s CPU (one run; target 2 s)"
     )
     print(
-        f"  window size {size:.4g} m, gap inner/outer {inner.gap:.3g} m = {inner.gap / size:.2e} of the window"
+        f"  window size {size:.4g} m, gap inner/outer {inner.gap:.3g} m = {inner.gap / size:.2e} "
+        f"of the window (the robot's region; the legs' widest {max(inner.leg_gaps) / size:.2e})"
     )
     print(
         f"  error bound {inner.error_bound:.3g} m = {inner.error_bound / size:.2e} of the window "

@@ -71,10 +71,12 @@ class Regions:
         Why ``common`` is empty, naming the leg and the trajectory ('' if not empty).
     gap
         For problems with motions that turn (workspaces, reorienting paths): the
-        width of the band between the inner and the outer regions (the widest
-        circle in ``outer - inner``, per leg and for the robot, doubled), included
-        in ``error_bound``; 0 otherwise. The plain region is then the outer one
-        (exact at the sample poses). See ``docs/method.md``, "Motions that turn".
+        width of the band between the robot's inner and outer regions (the widest
+        circle in ``outer - inner`` of ``common``, doubled), included in
+        ``error_bound``; 0 otherwise. The plain region is then the outer one
+        (exact at the sample poses). The refinement serves the robot's region
+        first, so a leg's band may be wider away from it: see ``leg_gaps``. See
+        ``docs/method.md``, "Motions that turn".
     interference_margin
         For problems with motions that turn and link interference: the margin ``mu``
         (length unit) by which the inner region's links keep clear at the sample
@@ -82,6 +84,9 @@ class Regions:
         (:mod:`hexdesign.motions.interference`): the inner region holds every design
         whose least clearance over the motions exceeds the diameter by ``mu`` plus the
         thick-link tolerance (``2 mu`` on reorienting segments). 0 otherwise.
+    leg_gaps
+        For problems with motions that turn: each leg's band, as ``gap`` is the
+        robot's; ``()`` otherwise (see :attr:`leg_error_bounds`).
     """
 
     problem: Problem
@@ -96,6 +101,15 @@ class Regions:
     leg_reasons: tuple[str, ...] = field(default=())
     gap: float = 0.0
     interference_margin: float = 0.0
+    leg_gaps: tuple[float, ...] = ()
+
+    @property
+    def leg_error_bounds(self) -> tuple[float, ...]:
+        """Each leg's error bound (length unit): ``error_bound`` with that leg's band in
+        place of the robot's (``leg_gaps``); ``error_bound`` for every leg otherwise."""
+        if not self.leg_gaps:
+            return (self.error_bound,) * len(self.legs)
+        return tuple(self.error_bound - self.gap + g for g in self.leg_gaps)
 
     @property
     def is_empty(self) -> bool:
@@ -169,6 +183,7 @@ class Regions:
                     "area": float(g.area),
                     "bounds": None if g.is_empty else [float(v) for v in g.bounds],
                     "empty_reason": self.leg_reasons[i] if self.leg_reasons else "",
+                    "error_bound": self.leg_error_bounds[i],
                 }
                 for i, g in enumerate(self.legs)
             ],
@@ -337,14 +352,14 @@ def _turning_window(problem: Problem) -> Window:
 @functools.lru_cache(maxsize=4)
 def _cached_turning(
     problem: Problem, window: tuple[float, float, float, float], eps: float
-) -> tuple[Any, dict[Bound, dict[str, KindRegion]], float]:
+) -> tuple[Any, dict[Bound, dict[str, KindRegion]], float, tuple[float, ...]]:
     """The inner and outer kinds of a problem with turning motions and their gap, kept
     for the last few calls: the plain, inner and outer regions of one problem (a
     report asks for all three) share them.
 
-    Returns ``(turning, by_bound, gap)``: :func:`hexdesign.motions.turning_kinds`,
+    Returns ``(turning, by_bound, gap, leg_gaps)``: :func:`hexdesign.motions.turning_kinds`,
     each bound's kinds (the constant-orientation motions' merged in), and the band's
-    width over the legs and the whole robot.
+    width for the whole robot and for each leg.
     """
     from hexdesign.motions import band_width, constant_part, turning_kinds
 
@@ -366,8 +381,8 @@ def _cached_turning(
     legs_out = _leg_sets(by_bound["outer"], len(problem.legs), scale)
     legs_in.append(overlay.intersection_all(legs_in, scale=scale))
     legs_out.append(overlay.intersection_all(legs_out, scale=scale))
-    gap = max(band_width(a, b, scale=scale) for a, b in zip(legs_out, legs_in, strict=True))
-    return turning, by_bound, gap
+    gaps = [band_width(a, b, scale=scale) for a, b in zip(legs_out, legs_in, strict=True)]
+    return turning, by_bound, gaps[-1], tuple(gaps[:-1])
 
 
 def _turning_region(
@@ -383,12 +398,12 @@ def _turning_region(
 
     win = window or problem.window or _turning_window(problem)
     eps = tolerance * win.size
-    turning, by_bound, gap = _cached_turning(problem, win.bounds, eps)
+    turning, by_bound, gap, leg_gaps = _cached_turning(problem, win.bounds, eps)
     chosen: Bound = "inner" if bound == "inner" else "outer"
     ctx = Context(problem, sample_geometry(problem), win.bounds, eps, chosen)
     regions = _combine(ctx, by_bound[chosen], tolerance, win, gap)
     margin = turning.interference.margin if turning.interference is not None else 0.0
-    return replace(regions, bound=bound, interference_margin=margin)
+    return replace(regions, bound=bound, interference_margin=margin, leg_gaps=leg_gaps)
 
 
 def _own_displacement(ctx: Context, kinds: dict[str, KindRegion]) -> float:

@@ -175,33 +175,49 @@ def test_the_eroded_cone_keeps_a_ball_inside_the_cone() -> None:
 
 
 def _gap(problem, tolerance, **kw):
-    """The widest band between the legs' outer and inner sets (as the regions' gap)."""
+    """The widest bands between the outer and inner sets, relative to the window: the
+    robot's (as the regions' gap) and the legs' widest, and the kinds."""
     from hexdesign.regions import _turning_window
     from hexdesign.sets import overlay
 
     win = _turning_window(problem)
     kinds = build.turning_kinds(problem, win.bounds, tolerance * win.size, **kw)
     scale = overlay.scale_of(win.bounds)
-    gaps = []
+    outer, inner = [], []
     for i in range(len(problem.legs)):
-        a = overlay.intersection_all([k.legs[i] for k in kinds.outer.values()], scale=scale)
-        b = overlay.intersection_all([k.legs[i] for k in kinds.inner.values()], scale=scale)
-        gaps.append(build.band_width(a, b, scale=scale))
-    return max(gaps) / win.size, kinds
+        outer.append(
+            overlay.intersection_all([k.legs[i] for k in kinds.outer.values()], scale=scale)
+        )
+        inner.append(
+            overlay.intersection_all([k.legs[i] for k in kinds.inner.values()], scale=scale)
+        )
+    legs = max(build.band_width(a, b, scale=scale) for a, b in zip(outer, inner, strict=True))
+    robot = build.band_width(
+        overlay.intersection_all(outer, scale=scale),
+        overlay.intersection_all(inner, scale=scale),
+        scale=scale,
+    )
+    return robot / win.size, legs / win.size, kinds
 
 
 def test_refinement_reduces_the_gap_within_the_budget() -> None:
     problem = joints_problem()
-    tol = 3e-4
-    coarse, k0 = _gap(problem, tol, resolution=build.START)
-    small, k1 = _gap(problem, tol, max_nodes=40)
-    full, k2 = _gap(problem, tol)
-    assert k0.nodes < k1.nodes <= 40 * len(k1.grids) < k2.nodes
-    assert full <= small < 0.5 * coarse
+    # The robot's region is refined first: a small budget already halves its band.
+    tol = 1e-4
+    coarse, _, k0 = _gap(problem, tol, resolution=build.START)
+    small, _, k1 = _gap(problem, tol, max_nodes=40)
+    assert k0.nodes < k1.nodes <= 40 * len(k1.grids)
+    assert small < 0.5 * coarse
     # Refined to the end (no cell holds a boundary back by more than 2 eps, as
-    # estimated), the legs' bands are of the order of the tolerance: the polygons
-    # alone (inner ones inside, outer ones outside) leave up to 2.5 of it.
-    assert full <= 12 * tol
+    # estimated: the robot's region, then each leg's), the bands are of the order of
+    # the tolerance: the polygons alone (inner ones inside, outer ones outside) leave
+    # up to 2.5 of it.
+    tol = 3e-4
+    coarse, coarse_legs, k0 = _gap(problem, tol, resolution=build.START)
+    full, full_legs, k2 = _gap(problem, tol)
+    assert k0.nodes < k2.nodes
+    assert full <= coarse and full <= 12 * tol
+    assert full_legs <= 12 * tol < coarse_legs
 
 
 def test_refined_inner_stays_inside_the_outer_of_more_poses() -> None:
@@ -209,8 +225,8 @@ def test_refined_inner_stays_inside_the_outer_of_more_poses() -> None:
     import shapely
 
     problem = lengths_problem(workspaces=[workspace(rotation={"x": [-8, 8], "y": [-6, 6]})])
-    _, refined = _gap(problem, 2e-3, max_nodes=400)
-    _, dense = _gap(problem, 2e-3, resolution=14)
+    refined = _gap(problem, 2e-3, max_nodes=400)[-1]
+    dense = _gap(problem, 2e-3, resolution=14)[-1]
     for i in range(len(problem.legs)):
         a = refined.inner["length"].legs[i]
         b = dense.outer["length"].legs[i]
@@ -225,9 +241,9 @@ def test_length_sets_drawn_in_chunks_are_the_same(monkeypatch) -> None:
     from hexdesign.motions import sets
 
     problem = joints_problem()
-    _, whole = _gap(problem, 3e-3, resolution=3)
+    whole = _gap(problem, 3e-3, resolution=3)[-1]
     monkeypatch.setattr(sets, "CHUNK", 7)
-    _, chunked = _gap(problem, 3e-3, resolution=3)
+    chunked = _gap(problem, 3e-3, resolution=3)[-1]
     x0, y0, x1, y1 = whole.outer["length"].window
     eps = 3e-3 * max(x1 - x0, y1 - y0)
     for bound in ("inner", "outer"):

@@ -170,6 +170,13 @@ def print_summary(regions: Regions, out: TextIO) -> None:
         f"  (boundary error <= {regions.error_bound:.2g})",
         file=out,
     )
+    widest = max(regions.leg_error_bounds, default=regions.error_bound)
+    if widest > regions.error_bound:
+        print(
+            f"  (the whole robot's; single legs' up to {widest:.2g}: motions that turn are "
+            "refined for the robot first)",
+            file=out,
+        )
     for leg in s["legs"]:
         state = "empty" if leg["empty"] else f"area {leg['area']:.6g}  {_fmt_bounds(leg['bounds'])}"
         print(f"  leg {leg['leg']}: {state}", file=out)

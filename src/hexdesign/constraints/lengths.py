@@ -25,6 +25,7 @@ at zero tilt), ``G`` becomes a strip when ``d`` lies in the plane of ``a_i`` and
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Literal
 
 import numpy as np
@@ -235,13 +236,15 @@ def _allowed(maximal: NDArray[np.object_], minimal: NDArray[np.object_]) -> NDAr
     return out
 
 
-def compute(ctx: Context) -> KindRegion:
+def compute(ctx: Context, *, exempt: Sequence[shapely.Geometry] | None = None) -> KindRegion:
     """The leg-length allowable region of every leg.
 
     The maximal ellipses are intersected with :func:`~hexdesign.planar.intersect_groups`
     (only the ellipses that cut the result, drawn from the exact arcs of its
     boundary); then only the minimal pieces whose bounding box meets that
-    intersection are turned into polygons.
+    intersection are turned into polygons. ``exempt``, per leg, is a set of designs
+    known to keep the minimal length at every pose (the turning motions' rotation-free
+    sets, :mod:`hexdesign.motions.minimal`): the minimal pieces are not subtracted there.
     """
     geo = ctx.geometry
     rho_min = _limits(ctx.problem)[0]
@@ -261,10 +264,16 @@ def compute(ctx: Context) -> KindRegion:
         region = inter[i]
         row = pieces[i]
         if len(row):
-            shapely.prepare(region)
-            hits = row[shapely.intersects(region, row)]
+            free = exempt is not None and not exempt[i].is_empty
+            # Where exempt, no piece removes anything: only those meeting the rest count.
+            meets = shapely.difference(region, exempt[i]) if free else region  # type: ignore[index]
+            shapely.prepare(meets)
+            hits = row[shapely.intersects(meets, row)]
             if len(hits):
-                region = shapely.difference(region, shapely.union_all(hits))
+                forbidden = shapely.union_all(hits)
+                if free:
+                    forbidden = shapely.difference(forbidden, exempt[i])  # type: ignore[index]
+                region = shapely.difference(region, forbidden)
         legs[i] = polygonal(region)
     why = tuple(_why_empty(ctx, i) if legs[i].is_empty else "" for i in range(n_legs))
     return KindRegion(KIND, tuple(legs), why, ctx.window, FEATURE)

@@ -13,9 +13,11 @@ from hexdesign.constraints import KindRegion
 from hexdesign.geometry import StackedGeometry
 from hexdesign.model.problem import Problem
 from hexdesign.motions.interference import InterferenceBounds, interference_bounds
-from hexdesign.motions.poses import Cells, Grid, grid, refined_grid, turning_motions
+from hexdesign.motions.minimal import rotation_free_sets, tight_poses
+from hexdesign.motions.poses import Cells, Grid, Motion, grid, refined_grid, turning_motions
 from hexdesign.motions.refine import binding_cells
 from hexdesign.motions.sets import joint_region, length_region, pose_geometry
+from hexdesign.motions.witness import boundary_vertices, worst_poses
 from hexdesign.sets import overlay
 from hexdesign.sets.planar import EMPTY, Bound
 
@@ -62,9 +64,14 @@ def _joints_apply(problem: Problem) -> bool:
 
 
 def _kinds(
-    problem: Problem, grids: dict[str, list[Grid]], window: Window, eps: float, bound: Bound
+    problem: Problem,
+    grids: dict[str, list[Grid]],
+    window: Window,
+    eps: float,
+    bound: Bound,
+    exempt: list[shapely.Geometry] | None = None,
 ) -> dict[str, KindRegion]:
-    out = {"length": length_region(problem, grids["length"], window, eps, bound)}
+    out = {"length": length_region(problem, grids["length"], window, eps, bound, exempt=exempt)}
     if _joints_apply(problem):
         out["joints"] = joint_region(problem, grids["joints"], window, eps, bound)
     return out
@@ -99,7 +106,10 @@ def turning_kinds(
     Link interference, when asked for: :func:`hexdesign.motions.interference.interference_bounds`.
     """
     start = resolution if resolution is not None else START
-    cells = [Cells.uniform(m, start) for m in turning_motions(problem)]
+    motions = turning_motions(problem)
+    cells = [Cells.uniform(m, start) for m in motions]
+    # Designs that keep the minimal length whatever the rotation: no margin there.
+    free = rotation_free_sets(problem, motions, window, eps)
     n_legs = len(problem.legs)
     scale = overlay.scale_of(window)
     target = 2.0 * eps
@@ -116,15 +126,28 @@ def turning_kinds(
         name: [refined_grid(problem, c, _dmax(box)) for c in cells] for name, box in boxes.items()
     }
     grids.setdefault("joints", grids["length"])
-    coarse = _clipped(_kinds(problem, grids, window, eps, "inner"), boxes, scale)
-    # The refined sets are computed within the legs' boxes alone (less to cut).
+    coarse = _clipped(_kinds(problem, grids, window, eps, "inner", free), boxes, scale)
+    # The refined sets are computed within the legs' boxes alone (less to cut); while
+    # the robot's region is refined (first), within its box alone, where every design
+    # of the robot lies (the legs' outer sets of the first cells intersected), with the
+    # margins of that box: smaller still.
     near = _hull(leg_box, window)
+    robot_box = _design_boxes(
+        [overlay.intersection_all(_leg_sets(outer, n_legs, scale), scale=scale)]
+    )
+    robot = not np.isnan(robot_box[0, 0])  # the robot's region first, then each leg's
+    zone = np.repeat(robot_box, n_legs, axis=0) if robot else leg_box
     inner = coarse
     last = resolution is not None
+    if robot and not last:
+        grids = _grids(problem, cells, zone)
     while not last:
         legs = _leg_sets(inner, n_legs, scale)
+        at = _robot_vertices(problem, motions, legs, free, target, scale) if robot else legs
         marks = [
-            binding_cells(problem, g, h, legs, target)
+            binding_cells(problem, g, h, at, target, exempt=free)
+            if at is not None
+            else np.zeros(len(g.leaves.level))
             for g, h in zip(grids["length"], grids["joints"], strict=True)
         ]
         wanted = sum(int(np.count_nonzero(m > target)) for m in marks)
@@ -132,22 +155,90 @@ def turning_kinds(
         room = budget - sum(len(g.rotations) for g in grids["length"])
         kept = _within(cells, marks, target, room)
         if not any(m.any() for m in kept):
+            if robot and room > 0:  # the robot's region is done: each leg's now
+                robot, zone = False, leg_box
+                grids = _grids(problem, cells, zone)
+                continue
             break
         # The budget cut the marks: this split is the last one.
         last = sum(int(m.sum()) for m in kept) < wanted
         cells = [c.split(m) for c, m in zip(cells, kept, strict=True)]
-        same = [refined_grid(problem, c, _dmax(leg_box)) for c in cells]
-        grids = {"length": same, "joints": same}
+        grids = _grids(problem, cells, zone)
         fine = _clipped(
-            _kinds(problem, grids, near, eps, "inner"), dict.fromkeys(boxes, leg_box), scale
+            _kinds(problem, grids, _hull(zone, window) if robot else near, eps, "inner", free),
+            dict.fromkeys(boxes, zone),
+            scale,
         )
-        inner = _united(coarse, fine, scale)
-    outer = _outer_kinds(problem, grids, boxes, window, eps)
+        inner = _united(coarse, fine, scale) if robot else _united(inner, fine, scale)
+    # The outer sets also at each inner vertex's worst pose (exact there, or nearly).
+    final = _leg_sets(inner, n_legs, scale)
+    seen = {
+        "length": [*grids["length"], *(worst_poses(problem, g, final) for g in grids["length"])],
+        "joints": grids["joints"],
+    }
+    if robot:
+        # Refined for the robot alone: the final poses within its box, the first ones
+        # elsewhere (each an outer set where it is used).
+        fine_out = _outer_kinds(problem, seen, dict.fromkeys(boxes, zone), window, eps)
+        rest = overlay.difference(shapely.box(*window), shapely.box(*zone[0]), scale=scale)
+        outer = {
+            name: replace(
+                kind,
+                legs=tuple(
+                    overlay.intersection(
+                        first_leg, overlay.union_all([fine_leg, rest], scale=scale), scale=scale
+                    )
+                    for first_leg, fine_leg in zip(kind.legs, fine_out[name].legs, strict=True)
+                ),
+            )
+            for name, kind in outer.items()
+        }
+    else:
+        outer = _outer_kinds(problem, seen, boxes, window, eps)
     links = None
     if problem.interference is not None:  # its own node poses and margin
         links = interference_bounds(problem, window, eps)
         inner["interference"], outer["interference"] = links.inner, links.outer
     return TurningKinds(inner, outer, tuple(grids["length"]), links)
+
+
+def _grids(problem: Problem, cells: list[Cells], zone: FloatArray) -> dict[str, list[Grid]]:
+    """The grids of ``cells`` with the margins of the designs of ``zone`` (per leg)."""
+    same = [refined_grid(problem, c, _dmax(zone)) for c in cells]
+    return {"length": same, "joints": same}
+
+
+def _robot_vertices(
+    problem: Problem,
+    motions: list[Motion],
+    legs: list[shapely.Geometry],
+    free: list[shapely.Geometry],
+    target: float,
+    scale: float,
+) -> list[shapely.Geometry] | None:
+    """Per leg, the vertices of the robot's inner region (the legs' intersection) that
+    some cell may hold back, as points: all but those on a leg's rotation-free boundary
+    where that bound is reached (the exact boundary passes there, so no margin holds
+    it back); None when none is left. An empty region gives empty sets (then every
+    leaf counts, see ``binding_cells``)."""
+    common = overlay.intersection_all(legs, scale=scale)
+    X = boundary_vertices(common)
+    if not len(X):
+        return [EMPTY] * len(legs)
+    exact = np.zeros(len(X), bool)
+    points = shapely.points(X)
+    for i, geom in enumerate(free):
+        if geom.is_empty:
+            continue
+        on = np.flatnonzero(~exact & shapely.dwithin(geom.boundary, points, 1e-3 * target))
+        for motion in motions:
+            if len(on):
+                hit = tight_poses(problem, motion, i, X[on])[0]
+                exact[on[hit]] = True
+                on = on[~hit]
+    if exact.all():
+        return None
+    return [shapely.multipoints(X[~exact])] * len(legs)
 
 
 def _outer_kinds(

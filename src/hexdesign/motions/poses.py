@@ -390,6 +390,15 @@ def refined_grid(
     return Grid(motion, rot, centres, box, level, *units, cells, leaf_nodes)
 
 
+def pose_at(problem: Problem, motion: Motion, params: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Rotations (n, 3, 3) and platform centres at zero translation (n, 3) at parameters
+    (n, n_params): radians of a workspace, or lambda of a segment."""
+    if motion.workspace is not None:
+        rot, centres, _ = _workspace_poses(problem, motion.workspace, params)
+        return rot, centres
+    return _segment_poses(motion, np.asarray(params, float)[:, 0])
+
+
 def _workspace_poses(
     problem: Problem, ws: Workspace, angles: FloatArray
 ) -> tuple[FloatArray, FloatArray, FloatArray]:

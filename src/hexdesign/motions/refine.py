@@ -21,14 +21,13 @@ from numpy.typing import NDArray
 from hexdesign.constraints.joints import limit_table
 from hexdesign.geometry import base_directions, platform_directions
 from hexdesign.model.problem import Problem
+from hexdesign.motions.minimal import tight_poses
 from hexdesign.motions.poses import Grid
+from hexdesign.motions.witness import MAX_VERTICES, boundary_vertices
 
-__all__ = ["MAX_VERTICES", "binding_cells", "leaf_margins"]
+__all__ = ["KAPPA", "MAX_VERTICES", "MIN_SLOPE", "binding_cells", "leaf_margins"]
 
 FloatArray = NDArray[np.float64]
-
-#: Vertices of a leg's region at which the cells are tested (evenly taken).
-MAX_VERTICES = 160
 
 #: A cell binds when its tightened slack is at most KAPPA times its margin.
 KAPPA = 0.25
@@ -50,15 +49,14 @@ def leaf_margins(problem: Problem, g: Grid) -> tuple[FloatArray, FloatArray, Flo
     )
 
 
-def _vertices(geom: shapely.Geometry) -> FloatArray:
-    xy = shapely.get_coordinates(geom)
-    if len(xy) > MAX_VERTICES:
-        xy = xy[np.linspace(0, len(xy) - 1, MAX_VERTICES).round().astype(np.intp)]
-    return np.asarray(xy, float)
-
-
 def binding_cells(
-    problem: Problem, g: Grid, h: Grid, legs: list[shapely.Geometry], target: float
+    problem: Problem,
+    g: Grid,
+    h: Grid,
+    legs: list[shapely.Geometry],
+    target: float,
+    *,
+    exempt: list[shapely.Geometry] | None = None,
 ) -> FloatArray:
     """Per leaf, how far its margins may hold a leg's inner boundary back (design units).
 
@@ -69,7 +67,9 @@ def binding_cells(
     gradient in the design there (taken at least :data:`MIN_SLOPE`); 0 for the
     leaves that bind nothing or whose margins are too small to hold a boundary
     back by ``target``. A leg whose region is empty has every leaf counted with
-    its largest margin.
+    its largest margin. ``exempt``, per leg: designs whose minimal length holds at
+    every pose (:func:`hexdesign.motions.minimal.rotation_free_sets`): the minimal
+    length's margins hold back no vertex there.
     """
     floor = MIN_SLOPE * target  # a smaller margin holds no boundary back by target
     m_base, _, m_min = leaf_margins(problem, g)
@@ -90,10 +90,17 @@ def binding_cells(
     T = g.corners
     lo, hi = g.box
     for i, leg in enumerate(problem.legs):
-        X = _vertices(legs[i])
+        X = boundary_vertices(legs[i])
         if not len(X):
             out[rows] = np.maximum(out[rows], top[rows])
             continue
+        held_min = np.ones(len(X), bool)
+        if exempt is not None and not exempt[i].is_empty:
+            # The rotation-free set holds the boundary there; it is exact (so no cell
+            # holds it back) where a pose of the box reaches its bound.
+            on = np.flatnonzero(shapely.dwithin(exempt[i], shapely.points(X), 1e-3 * target))
+            if len(on):
+                held_min[on[tight_poses(problem, g.motion, i, X[on])[0]]] = False
         Rb = np.einsum("nij,j->ni", rot, b[i])
         # v at t = 0: C - a R1 + R b r1, (ns, nv, 3); dv/dR1 = -a, dv/dr1 = R b.
         v0 = C[:, None, :] - X[None, :, 0, None] * a[i] + X[None, :, 1, None] * Rb[:, None, :]
@@ -102,7 +109,12 @@ def binding_cells(
         d = -v0 - np.clip(-v0, lo, hi)
         found = [
             ("rho_max", leg.rho_max - norm, m_base[rows, i], -1),
-            ("rho_min", np.linalg.norm(d, axis=-1)[:, None] - leg.rho_min, m_min[rows, i], -1),
+            (
+                "rho_min",
+                np.where(held_min, np.linalg.norm(d, axis=-1), np.inf)[:, None] - leg.rho_min,
+                m_min[rows, i],
+                -1,
+            ),
         ]
         for q in (int(r) for r in np.flatnonzero(table.leg == i)):
             u = units[:, None, None, q]

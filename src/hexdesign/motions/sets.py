@@ -111,12 +111,23 @@ def _synthetic(problem: Problem, legs: tuple[Leg, ...], names: list[str]) -> Pro
 
 
 def length_region(
-    problem: Problem, grids: list[Grid], window: Window, eps: float, bound: Bound
+    problem: Problem,
+    grids: list[Grid],
+    window: Window,
+    eps: float,
+    bound: Bound,
+    *,
+    exempt: list[shapely.Geometry] | None = None,
 ) -> KindRegion:
     """The leg-length sets of every leg over the grids' motions (``bound`` inner or outer).
 
-    Plain is the outer set (exact at the nodes).
+    Plain is the outer set (exact at the nodes). ``exempt`` (inner only), per leg:
+    designs that keep their minimal length at every pose of every motion
+    (:func:`hexdesign.motions.minimal.rotation_free_sets`); no minimal set is
+    subtracted there.
     """
+    if bound != "inner":
+        exempt = None
     n_legs = len(problem.legs)
     rho_min = np.array([leg.rho_min for leg in problem.legs], float)
     rho_max = np.array([leg.rho_max for leg in problem.legs], float)
@@ -139,7 +150,7 @@ def length_region(
         )
         geo, names = pose_geometry(problem, [g])
         syn = _synthetic(problem, legs, names)
-        region = length_kind.compute(Context(syn, geo, window, eps, bound))
+        region = length_kind.compute(Context(syn, geo, window, eps, bound), exempt=exempt)
         boxes = np.array(
             [g_.bounds if not g_.is_empty else (np.inf,) * 4 for g_ in region.legs], float
         )
@@ -156,9 +167,10 @@ def length_region(
             if not geom.is_empty and len(slabs[i]):
                 hits = slabs[i][shapely.intersects(geom, slabs[i])]
                 if len(hits):
-                    geom = overlay.difference(
-                        geom, overlay.union_all(hits, scale=scale), scale=scale
-                    )
+                    forbidden = overlay.union_all(hits, scale=scale)
+                    if exempt is not None and not exempt[i].is_empty:
+                        forbidden = overlay.difference(forbidden, exempt[i], scale=scale)
+                    geom = overlay.difference(geom, forbidden, scale=scale)
             results[i].append(geom)
     for i in range(n_legs):
         legs_out[i] = overlay.intersection_all(results[i], scale=scale)
