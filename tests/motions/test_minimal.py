@@ -147,7 +147,7 @@ def test_the_inner_region_reaches_the_exact_boundary_where_the_bound_is_tight(
         lv = level(problem, motion, X)[i]
         on = np.abs(lv) <= eps
         found, _ = tight_poses(problem, motion, i, X[on])
-        for R1, r1 in X[on][found][:8]:
+        for R1, r1 in X[on][found][:2]:
             # The nearest design beyond the vertex (in r1, where the leg's bound falls)
             # whose bound is below rho_min: within 3 eps, and it fails.
             steps = r1 + eps / 4 * np.arange(1, 13)

@@ -13,11 +13,10 @@ from hexdesign.constraints import KindRegion
 from hexdesign.geometry import StackedGeometry
 from hexdesign.model.problem import Problem
 from hexdesign.motions.interference import InterferenceBounds, interference_bounds
-from hexdesign.motions.minimal import rotation_free_sets, tight_poses
+from hexdesign.motions.minimal import rotation_free_sets, tight_grid, tight_poses
 from hexdesign.motions.poses import Cells, Grid, Motion, grid, refined_grid, turning_motions
-from hexdesign.motions.refine import binding_cells
+from hexdesign.motions.refine import binding_cells, boundary_vertices
 from hexdesign.motions.sets import joint_region, length_region, pose_geometry
-from hexdesign.motions.witness import boundary_vertices, worst_poses
 from hexdesign.sets import overlay
 from hexdesign.sets.planar import EMPTY, Bound
 
@@ -170,10 +169,14 @@ def turning_kinds(
             scale,
         )
         inner = _united(coarse, fine, scale) if robot else _united(inner, fine, scale)
-    # The outer sets also at each inner vertex's worst pose (exact there, or nearly).
+    # The outer sets also at the tight poses of the inner vertices on a leg's
+    # rotation-free boundary (the worst poses there).
     final = _leg_sets(inner, n_legs, scale)
+    on_free = [
+        _on_boundary(boundary_vertices(a), b, target) for a, b in zip(final, free, strict=True)
+    ]
     seen = {
-        "length": [*grids["length"], *(worst_poses(problem, g, final) for g in grids["length"])],
+        "length": [*grids["length"], *(tight_grid(problem, g, on_free) for g in grids["length"])],
         "joints": grids["joints"],
     }
     if robot:
@@ -226,11 +229,8 @@ def _robot_vertices(
     if not len(X):
         return [EMPTY] * len(legs)
     exact = np.zeros(len(X), bool)
-    points = shapely.points(X)
     for i, geom in enumerate(free):
-        if geom.is_empty:
-            continue
-        on = np.flatnonzero(~exact & shapely.dwithin(geom.boundary, points, 1e-3 * target))
+        on = np.flatnonzero(~exact & _near(X, geom, target))
         for motion in motions:
             if len(on):
                 hit = tight_poses(problem, motion, i, X[on])[0]
@@ -239,6 +239,17 @@ def _robot_vertices(
     if exact.all():
         return None
     return [shapely.multipoints(X[~exact])] * len(legs)
+
+
+def _near(X: FloatArray, free: shapely.Geometry, target: float) -> NDArray[np.bool_]:
+    """Which designs of ``X`` lie on the boundary of a rotation-free set (within rounding)."""
+    if free.is_empty or not len(X):
+        return np.zeros(len(X), bool)
+    return np.asarray(shapely.dwithin(free.boundary, shapely.points(X), 1e-3 * target))
+
+
+def _on_boundary(X: FloatArray, free: shapely.Geometry, target: float) -> FloatArray:
+    return X[_near(X, free, target)]
 
 
 def _outer_kinds(

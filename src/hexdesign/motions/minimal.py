@@ -37,6 +37,7 @@ most a quarter of ``eps`` in the level ``f - g``.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import shapely
@@ -44,11 +45,11 @@ from numpy.typing import NDArray
 
 from hexdesign.geometry import base_directions, matrix_from_euler, platform_directions
 from hexdesign.model.problem import Problem
-from hexdesign.motions.poses import Motion
+from hexdesign.motions.poses import Grid, Motion, pose_at
 from hexdesign.sets import overlay
 from hexdesign.sets.planar import EMPTY, polygonal
 
-__all__ = ["level", "rotation_free_sets", "tight_poses"]
+__all__ = ["level", "rotation_free_sets", "tight_grid", "tight_poses"]
 
 FloatArray = NDArray[np.float64]
 Window = tuple[float, float, float, float]
@@ -291,3 +292,26 @@ def tight_poses(
 def _wrap(angle: FloatArray) -> FloatArray:
     """Angles in [-pi, pi)."""
     return np.asarray((angle + np.pi) % (2.0 * np.pi) - np.pi)
+
+
+def tight_grid(problem: Problem, g: Grid, vertices: list[FloatArray]) -> Grid:
+    """The tight poses (:func:`tight_poses`) of ``g``'s motion at each leg's designs
+    ``vertices[leg]`` (n, 2), as a grid of poses (no leaves) for the outer sets.
+
+    The outer sets are exact at their sample poses, any subset of the motion's, so
+    any pose may be added: at a design where the rotation-free bound is reached, its
+    tight pose is the worst one, which the grid's nodes miss by up to a cell. With it
+    the outer boundary passes through the exact one there, where the inner set is
+    exact too (the rotation-free set).
+    """
+    found = []
+    for i, X in enumerate(vertices):
+        if len(X):
+            hit, angles = tight_poses(problem, g.motion, i, X)
+            found.append(angles[hit])
+    empty = g.subset(np.zeros(0, np.intp))
+    ps = np.unique(np.concatenate(found), axis=0) if found else np.zeros((0, 3))
+    if not len(ps):
+        return empty
+    rot, cen = pose_at(problem, g.motion, ps)
+    return replace(empty, rotations=rot, centres=cen, level=np.zeros(len(ps), np.int64))

@@ -23,11 +23,20 @@ from hexdesign.geometry import base_directions, platform_directions
 from hexdesign.model.problem import Problem
 from hexdesign.motions.minimal import tight_poses
 from hexdesign.motions.poses import Grid
-from hexdesign.motions.witness import MAX_VERTICES, boundary_vertices
 
-__all__ = ["KAPPA", "MAX_VERTICES", "MIN_SLOPE", "binding_cells", "leaf_margins"]
+__all__ = [
+    "KAPPA",
+    "MAX_VERTICES",
+    "MIN_SLOPE",
+    "binding_cells",
+    "boundary_vertices",
+    "leaf_margins",
+]
 
 FloatArray = NDArray[np.float64]
+
+#: Vertices of a region at which the cells are tested (evenly taken).
+MAX_VERTICES = 160
 
 #: A cell binds when its tightened slack is at most KAPPA times its margin.
 KAPPA = 0.25
@@ -47,6 +56,14 @@ def leaf_margins(problem: Problem, g: Grid) -> tuple[FloatArray, FloatArray, Flo
         g.unit_platform[None, :] * scale[:, None],
         slack_min,
     )
+
+
+def boundary_vertices(geom: shapely.Geometry) -> FloatArray:
+    """At most :data:`MAX_VERTICES` of the vertices of ``geom``, evenly taken, (n, 2)."""
+    xy = shapely.get_coordinates(geom)
+    if len(xy) > MAX_VERTICES:
+        xy = xy[np.linspace(0, len(xy) - 1, MAX_VERTICES).round().astype(np.intp)]
+    return np.asarray(xy, float)
 
 
 def binding_cells(
