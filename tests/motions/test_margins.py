@@ -255,3 +255,21 @@ def test_length_sets_drawn_in_chunks_are_the_same(monkeypatch) -> None:
             assert not a.is_empty
             # The same sets, each drawn within eps (the drawings follow what is cut).
             assert shapely.hausdorff_distance(a.boundary, b.boundary) <= 2 * eps
+
+
+def test_chunks_kept_between_rounds_are_the_sets_drawn_afresh(monkeypatch) -> None:
+    """The refinement keeps each chunk's inner length sets between its rounds (keyed by
+    the chunk's nodes, levels and margins): the same regions as drawing every chunk
+    at every round."""
+    import shapely
+
+    from hexdesign.motions import sets
+
+    problem = joints_problem()
+    kept = _gap(problem, 1e-3, max_nodes=200)[-1]
+    monkeypatch.setattr(sets, "_chunk_key", lambda *a: None)
+    fresh = _gap(problem, 1e-3, max_nodes=200)[-1]
+    assert kept.nodes == fresh.nodes
+    for a, b in zip(kept.inner["length"].legs, fresh.inner["length"].legs, strict=True):
+        assert not a.is_empty
+        assert shapely.equals_exact(shapely.normalize(a), shapely.normalize(b), 0.0)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 import shapely
@@ -69,8 +70,13 @@ def _kinds(
     eps: float,
     bound: Bound,
     exempt: list[shapely.Geometry] | None = None,
+    cache: dict[Any, Any] | None = None,
 ) -> dict[str, KindRegion]:
-    out = {"length": length_region(problem, grids["length"], window, eps, bound, exempt=exempt)}
+    out = {
+        "length": length_region(
+            problem, grids["length"], window, eps, bound, exempt=exempt, cache=cache
+        )
+    }
     if _joints_apply(problem):
         out["joints"] = joint_region(problem, grids["joints"], window, eps, bound)
     return out
@@ -137,6 +143,7 @@ def turning_kinds(
     robot = not np.isnan(robot_box[0, 0])  # the robot's region first, then each leg's
     zone = np.repeat(robot_box, n_legs, axis=0) if robot else leg_box
     inner = coarse
+    drawn: dict[Any, Any] = {}  # the chunks' inner length sets, kept between rounds
     last = resolution is not None
     if robot and not last:
         grids = _grids(problem, cells, zone)
@@ -164,7 +171,9 @@ def turning_kinds(
         cells = [c.split(m) for c, m in zip(cells, kept, strict=True)]
         grids = _grids(problem, cells, zone)
         fine = _clipped(
-            _kinds(problem, grids, _hull(zone, window) if robot else near, eps, "inner", free),
+            _kinds(
+                problem, grids, _hull(zone, window) if robot else near, eps, "inner", free, drawn
+            ),
             dict.fromkeys(boxes, zone),
             scale,
         )

@@ -314,4 +314,6 @@ def tight_grid(problem: Problem, g: Grid, vertices: list[FloatArray]) -> Grid:
     if not len(ps):
         return empty
     rot, cen = pose_at(problem, g.motion, ps)
-    return replace(empty, rotations=rot, centres=cen, level=np.zeros(len(ps), np.int64))
+    return replace(
+        empty, rotations=rot, centres=cen, level=np.zeros(len(ps), np.int64), lattice=None
+    )

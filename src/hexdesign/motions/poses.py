@@ -185,6 +185,8 @@ class Grid:
         The cells.
     leaf_nodes : (m, 2^d) int
         The nodes at each leaf's corners (rows of ``rotations``).
+    lattice : (n, d) int, optional
+        Each node's point of the cells' lattice (None for poses not on it).
     """
 
     motion: Motion
@@ -197,6 +199,7 @@ class Grid:
     unit_min: FloatArray
     leaves: Cells
     leaf_nodes: NDArray[np.intp]
+    lattice: NDArray[np.int64] | None = None
 
     @property
     def cells(self) -> tuple[int, ...]:
@@ -227,6 +230,7 @@ class Grid:
             centres=self.centres[rows],
             level=self.level[rows],
             leaf_nodes=np.zeros((0, self.leaf_nodes.shape[1]), np.intp),
+            lattice=None if self.lattice is None else self.lattice[rows],
         )
 
     @property
@@ -387,7 +391,7 @@ def refined_grid(
     else:
         rot, centres = _segment_poses(motion, params[:, 0])
         box = np.zeros((2, 3))
-    return Grid(motion, rot, centres, box, level, *units, cells, leaf_nodes)
+    return Grid(motion, rot, centres, box, level, *units, cells, leaf_nodes, points)
 
 
 def pose_at(problem: Problem, motion: Motion, params: FloatArray) -> tuple[FloatArray, FloatArray]:

@@ -27,6 +27,7 @@ fails at some pose.
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 import shapely
@@ -37,7 +38,7 @@ from hexdesign.constraints import lengths as length_kind
 from hexdesign.constraints.joints import limit_table
 from hexdesign.geometry import StackedGeometry, base_directions, platform_directions
 from hexdesign.model.problem import Leg, Problem, Trajectory
-from hexdesign.motions.poses import Grid
+from hexdesign.motions.poses import SPAN, Grid
 from hexdesign.sets import overlay
 from hexdesign.sets.conics import ConeSections, cone_sections
 from hexdesign.sets.planar import EMPTY, Bound, Strips, polygonal, strip_polygons
@@ -118,13 +119,16 @@ def length_region(
     bound: Bound,
     *,
     exempt: list[shapely.Geometry] | None = None,
+    cache: dict[Any, Any] | None = None,
 ) -> KindRegion:
     """The leg-length sets of every leg over the grids' motions (``bound`` inner or outer).
 
     Plain is the outer set (exact at the nodes). ``exempt`` (inner only), per leg:
     designs that keep their minimal length at every pose of every motion
     (:func:`hexdesign.motions.minimal.rotation_free_sets`); no minimal set is
-    subtracted there.
+    subtracted there. ``cache`` (inner only): a dict kept between calls (the rounds of
+    a refinement) holding each chunk's sets, keyed by what they depend on: a chunk
+    of nodes the last round left unchanged is not drawn again.
     """
     if bound != "inner":
         exempt = None
@@ -136,6 +140,15 @@ def length_region(
     why = [""] * n_legs
     scale = overlay.scale_of(window)
     for g in _uniform_parts(grids, bound):
+        key = _chunk_key(g, window, eps, exempt) if cache is not None and bound == "inner" else None
+        if key is not None and key in cache:  # type: ignore[operator]
+            sets, reasons = cache[key]  # type: ignore[index]
+            for i in range(n_legs):
+                results[i].append(sets[i])
+                why[i] = why[i] or reasons[i]
+            continue
+        before = [len(r) for r in results]
+        why_before = list(why)
         if bound == "inner":
             top = rho_max - g.e_base[0]
             low = np.sqrt(rho_min**2 + g.e_min[0])
@@ -172,6 +185,11 @@ def length_region(
                         forbidden = overlay.difference(forbidden, exempt[i], scale=scale)
                     geom = overlay.difference(geom, forbidden, scale=scale)
             results[i].append(geom)
+        if key is not None:
+            cache[key] = (  # type: ignore[index]
+                [results[i][before[i]] for i in range(n_legs)],
+                [why[i] if not why_before[i] else "" for i in range(n_legs)],
+            )
     for i in range(n_legs):
         legs_out[i] = overlay.intersection_all(results[i], scale=scale)
         if legs_out[i].is_empty and not why[i]:
@@ -183,14 +201,47 @@ def length_region(
 
 def _uniform_parts(grids: list[Grid], bound: Bound) -> list[Grid]:
     """The grids' nodes in groups of equal margins (one group per level) for ``inner``,
-    in chunks of at most :data:`CHUNK` nodes (each chunk's conics are drawn at once)."""
+    in chunks of at most :data:`CHUNK` nodes (each chunk's conics are drawn at once).
+
+    On a lattice, the inner groups are cut by first cell too (the nodes of one level
+    and one first cell, a node on the box's far faces with the last cell), so that a
+    refinement's next round finds the same chunks where it changed nothing.
+    """
     out: list[Grid] = []
     for g in grids:
         levels = np.unique(g.level) if bound == "inner" else [None]
         for level in levels:
             rows = np.arange(len(g.level)) if level is None else np.flatnonzero(g.level == level)
-            out.extend(g.subset(rows[k : k + CHUNK]) for k in range(0, len(rows), CHUNK))
+            if level is not None and g.lattice is not None:
+                last = np.maximum(np.array(g.leaves.base), 1) - 1
+                block = np.minimum(g.lattice[rows] // SPAN, last)
+                _, label = np.unique(block, axis=0, return_inverse=True)
+                order = np.argsort(label.reshape(-1), kind="stable")
+                cuts = np.flatnonzero(np.diff(label.reshape(-1)[order])) + 1
+                groups = np.split(rows[order], cuts)
+            else:
+                groups = [rows]
+            for part in groups:
+                out.extend(g.subset(part[k : k + CHUNK]) for k in range(0, len(part), CHUNK))
     return out
+
+
+def _chunk_key(
+    g: Grid, window: Window, eps: float, exempt: list[shapely.Geometry] | None
+) -> tuple[Any, ...] | None:
+    """What a chunk's inner length sets depend on (None when its nodes are off the lattice)."""
+    if g.lattice is None:
+        return None
+    return (
+        g.motion.label,
+        window,
+        eps,
+        None if exempt is None else id(exempt),
+        g.lattice.tobytes(),
+        g.level.tobytes(),
+        g.unit_base.tobytes(),
+        g.unit_min.tobytes(),
+    )
 
 
 def _slabs(
