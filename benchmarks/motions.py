@@ -16,8 +16,8 @@ about all three axes (pivot: the driver's head, 1 m above the platform) with
 * **the target**: the issue asks for an *error bound* of 1e-4 of the window, and
   ``Regions.error_bound = eps + gap + snap terms`` with ``eps = tolerance * size``:
   at ``tolerance=1e-4`` it cannot be under 1e-4 whatever the gap, so the target is
-  also measured at ``tolerance=2e-5`` (the polygons then leave a band of up to
-  ``5e-5``, so the margins' part of the gap must be under about ``3e-5``).
+  measured at the default tolerance (``1e-5``: the polygons then leave a band of up to
+  ``2.5e-5``), at the default budget and at 4000 rotations.
 * **check**: ``check_design`` of one design of the inner region (median of runs).
 * **sampled brute force of equal guarantee**: a sampled check certifies a margin
   only through a Lipschitz bound: poses spaced ``delta`` apart leave
@@ -151,14 +151,24 @@ def main(argv: list[str] | None = None) -> None:
         f"(target 1e-4; it is at least the tolerance, {tolerance:g})"
     )
     print(f"  inner area {inner.area:.4g} m^2")
-    fine = 2e-5
-    r, cpu, reached = _region(problem, fine)
-    met = "met" if r.error_bound <= 1e-4 * r.window.size and cpu <= 2.0 else "not met"
-    print(
-        f"target: tolerance {fine:g}, budget {budget}: {cpu:.2f} s CPU, {reached} rotations, "
-        f"gap {r.gap / r.window.size:.2e}, error bound {r.error_bound / r.window.size:.2e} "
-        f"of the window: {met}"
-    )
+    from hexdesign.regions import DEFAULT_TOLERANCE
+
+    fine = DEFAULT_TOLERANCE
+    for nodes in sorted({budget, 4000}):
+        build.MAX_NODES = nodes
+        r, cpu, reached = _region(problem, fine)
+        bound_ok = r.error_bound <= 1e-4 * r.window.size
+        met = (
+            "met"
+            if bound_ok and cpu <= 2.0
+            else ("error bound met, time not" if bound_ok else "not met")
+        )
+        print(
+            f"target: tolerance {fine:g}, budget {nodes}: {cpu:.2f} s CPU, {reached} rotations, "
+            f"gap {r.gap / r.window.size:.2e}, error bound {r.error_bound / r.window.size:.2e} "
+            f"of the window: {met}"
+        )
+    build.MAX_NODES = budget
     point = inner.common.representative_point()
     R1, r1 = point.x, point.y
     verdict = check_design(problem, R1, r1)

@@ -119,10 +119,11 @@ def _f_lower(
     e: float,
 ) -> tuple[FloatArray, FloatArray]:
     """The vertices of ``f_low`` on ``[x0, x1]``, the maximum of ``f``'s tangents (below ``f``),
-    within ``e`` of ``f`` wherever ``f >= least``."""
+    within ``e`` of ``f`` wherever ``f >= least`` (with at most :data:`MAX_POINTS`
+    tangents: below ``f`` always, coarser if that cap binds)."""
     f_range = _distance(motion, p0, p1, a, np.linspace(x0, x1, 65))[0]
-    delta = math.sqrt(8.0 * max(least, float(f_range.min())) * e)
-    n = int(min(MAX_POINTS, max(2, math.ceil((x1 - x0) / delta) + 1)))
+    delta = math.sqrt(8.0 * max(least, float(f_range.min()), 0.0) * e)
+    n = MAX_POINTS if delta <= 0 else int(min(MAX_POINTS, max(2, math.ceil((x1 - x0) / delta) + 1)))
     xs = np.linspace(x0, x1, n)
     f, s = _distance(motion, p0, p1, a, xs)
     b0 = f - s * xs  # tangent j: b0[j] + s[j] x
@@ -148,7 +149,7 @@ def _g_upper(
     if k <= e:  # |r1 - beta| + k >= g, within k
         ys = np.unique(np.clip([y0, beta, y1], y0, y1))
         return ys, np.abs(ys - beta) + k
-    delta = math.sqrt(8.0 * k * e)
+    delta = math.sqrt(8.0 * k * e)  # k > e > 0
     n = int(min(MAX_POINTS, max(2, math.ceil((y1 - y0) / delta) + 1)))
     ys = np.unique(np.concatenate([np.linspace(y0, y1, n), np.clip([beta], y0, y1)]))
     # Rounding: each chord's ends a hair above g.
