@@ -191,6 +191,28 @@ def test_condition_classes_decide_as_the_bounds_do(length, kmax):
             assert np.all(kappa <= kmax) if decided == 1 else np.all(kappa >= kmax)
 
 
+def test_condition_classes_of_boxes_left_to_numpy():
+    """Boxes the compiled kernel leaves to the numpy path (values not finite) are
+    undecided, and the boxes beside them keep the classes they have alone."""
+    problem = example_problem("demo")
+    rng = np.random.default_rng(11)
+    centres = np.column_stack([rng.uniform(100, 450, 40), rng.uniform(0, 400, 40)])
+    halves = rng.uniform(0.0, 5.0, (40, 2))
+    strange = np.array([[1e200, 220.0], [340.0, 1e200], [np.nan, 3.0], [np.inf, 100.0]])
+    alone = condition_classes(problem, centres, halves, 8.0, samples=9)
+    assert (alone == 1).sum() >= 5 and (alone == -1).sum() >= 5
+    with np.errstate(over="ignore", invalid="ignore"):
+        mixed = condition_classes(
+            problem,
+            np.concatenate([centres[:20], strange, centres[20:]]),
+            np.concatenate([halves[:20], np.ones((4, 2)), halves[20:]]),
+            8.0,
+            samples=9,
+        )
+    np.testing.assert_array_equal(mixed[20:24], 0)
+    np.testing.assert_array_equal(np.delete(mixed, range(20, 24)), alone)
+
+
 def test_condition_bounds_of_a_point_are_its_value():
     problem = example_problem("demo")
     pts = np.array([[340.0, 220.0], [277.0, 20.0], [100.0, 300.0]])

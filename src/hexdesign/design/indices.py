@@ -498,24 +498,30 @@ def _row_changes(
     ``|du_i|`` (n, P, L), ``|q_i|`` (1, P, L) and ``delta`` (n, P), the bound on
     ``||J_L(x) - J_L(x0)||_2`` (see :func:`condition_bounds`).
     """
-    q, a = ps.platform, ps.base
-    # |ds| <= d sqrt(lambda_max) of the Gram matrix of (a, q).
-    aa = np.sum(a * a, axis=-1)[None]  # (1, L)
-    qq = np.sum(q * q, axis=-1)  # (P, L)
-    aq = np.sum(a[None] * q, axis=-1)
-    lam = (aa + qq) / 2.0 + np.sqrt(((aa - qq) / 2.0) ** 2 + aq * aq)
+    reach, qn = _row_scales(ps)
     d = np.hypot(h[:, 0], h[:, 1])
     with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = d[:, None, None] * np.sqrt(lam)[None] / rho  # sin theta
+        ratio = d[:, None, None] * reach[None] / rho  # sin theta
         du = np.where(
             ratio < 1.0,
             ratio * np.sqrt(2.0 / (1.0 + np.sqrt(np.maximum(1.0 - ratio * ratio, 0.0)))),
             2.0,
         )
-    qn = np.sqrt(qq)[None]
+    qn = qn[None]
     dw = dk[:, None, None] * qn + np.abs(k0)[:, None, None] * qn * du
     delta = np.sqrt(np.sum(du * du + dw * dw, axis=-1))  # (n, P)
     return du, qn, delta
+
+
+def _row_scales(ps: Poses) -> tuple[FloatArray, FloatArray]:
+    """``sqrt(lambda_max)`` of the Gram matrix of ``(a_i, q_i)`` and ``|q_i|``, (P, L) each:
+    ``|ds_i| <= d sqrt(lambda_max)`` over a box of half-diagonal ``d``."""
+    q, a = ps.platform, ps.base
+    aa = np.sum(a * a, axis=-1)[None]  # (1, L)
+    qq = np.sum(q * q, axis=-1)  # (P, L)
+    aq = np.sum(a[None] * q, axis=-1)
+    lam = (aa + qq) / 2.0 + np.sqrt(((aa - qq) / 2.0) ** 2 + aq * aq)
+    return np.sqrt(lam), np.sqrt(qq)
 
 
 def condition_classes(
@@ -538,9 +544,10 @@ def condition_classes(
     design of the box is worse), 0 otherwise. The bounds are the same (Weyl's
     inequality and the moment block's), each compared with the threshold by a
     positive-definiteness test of ``J_L^T J_L - t^2 I`` (an ``LDL^T``
-    factorisation vectorised over boxes and poses: a 6 x 6 eigenvalue
-    decomposition per box and pose costs 3 to 25 times more, the more the larger
-    the batch), with
+    factorisation, box by box and pose by pose in the compiled kernel of
+    :mod:`hexdesign.design.kernels`; the boxes it leaves, where a value is not
+    finite or ``sigma_max``'s certificate fails, by the same tests vectorised
+    with numpy), with
     ``sigma_max`` from a few power iterations whose upper bound is certified the
     same way (an eigenvalue decomposition where that fails). The tests are widened
     by 1e-12 of ``sigma_max^2`` against rounding, as the eigenvalues are. The
@@ -572,24 +579,55 @@ def condition_classes(
     if n == 0 or n_poses == 0:  # no pose: a condition number of 1 (condition_bounds)
         value = 1 if 1.0 <= good_at else (-1 if 1.0 >= bad_at else 0)
         return np.full(n, value if n_poses == 0 else 0, np.int8)
-    per = max(1, _CLASS_BLOCK // n_poses)  # boxes per block: its arrays stay in cache
-    if n > per:
-        return np.concatenate(
-            [
-                _condition_classes(ps, x[a : a + per], h[a : a + per], good_at, bad_at, length)
-                for a in range(0, n, per)
-            ]
-        )
-    return _condition_classes(ps, x, h, good_at, bad_at, length)
+    from hexdesign.design.kernels import condition_box_classes
+
+    per = max(1, _CLASS_BLOCK // n_poses)  # boxes per block of the numpy path
+    # The moment block's bound is asked of every box of a block of the numpy path
+    # that has a box of some size (at a point, Weyl's bounds are the condition number).
+    sized = np.repeat(np.add.reduceat(h.any(axis=1), np.arange(0, n, per)) > 0, per)[:n]
+    k0, dk, ok = _moment_scale_range(x, h, length)
+    reach, qn = _row_scales(ps)
+    c = np.ascontiguousarray
+    classes, left = condition_box_classes(
+        c(ps.centre, float),
+        c(ps.platform, float),
+        c(ps.base, float),
+        c(x),
+        c(k0),
+        c(dk),
+        np.hypot(h[:, 0], h[:, 1]),
+        c(reach),
+        c(qn),
+        c(ok),
+        c(sized),
+        float(good_at),
+        float(bad_at),
+    )
+    if left.any():  # a failed certificate of sigma_max, or values that are not finite
+        where = np.flatnonzero(left)
+        for a in range(0, len(where), per):
+            part = where[a : a + per]
+            classes[part] = _condition_classes(
+                ps, x[part], h[part], sized[part], good_at, bad_at, length
+            )
+    return classes
 
 
-#: Boxes x poses per block of :func:`condition_classes`.
+#: Boxes x poses per block of :func:`condition_classes`'s numpy path.
 _CLASS_BLOCK = 1024
 
 
 def _condition_classes(
-    ps: Poses, x: FloatArray, h: FloatArray, good_at: float, bad_at: float, length: float | None
+    ps: Poses,
+    x: FloatArray,
+    h: FloatArray,
+    sized: NDArray[np.bool_],
+    good_at: float,
+    bad_at: float,
+    length: float | None,
 ) -> NDArray[np.int8]:
+    """:func:`condition_classes` with numpy, for the boxes the kernel leaves to it
+    (``sized``: where the moment block's bound is asked)."""
     n, n_poses = len(x), len(ps.centre)
     k0, dk, ok = _moment_scale_range(x, h, length)
     u, mom, rho = _leg_rows(ps, x)
@@ -624,8 +662,9 @@ def _condition_classes(
             sub = gram[..., redo]
             good[redo] = _positive_definite(sub, g_shift)
             bad[redo] = b_possible & ~_positive_definite(sub, b_shift)
-    if h.any():
-        bad |= _small_moment_bad(stack, mom, du, qn, np.abs(k0) + dk, bad_at)
+    if sized.any():
+        small = _small_moment_bad(stack, mom, du, qn, np.abs(k0) + dk, bad_at)
+        bad |= small & np.repeat(sized, n_poses)
     good_box = ok & np.all(good.reshape(shape), axis=1)
     bad_box = ok & np.any(bad.reshape(shape), axis=1)
     return np.where(good_box, 1, np.where(bad_box, -1, 0)).astype(np.int8)

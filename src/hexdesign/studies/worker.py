@@ -15,6 +15,7 @@ for _name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_name, "1")
 
 import hexdesign  # noqa: E402
+import hexdesign.design.kernels  # noqa: E402
 
 __all__: list[str] = []
 
@@ -26,3 +27,5 @@ _LOADED = (
     hexdesign.best_design,
     hexdesign.performance,
 )
+# numba's own start and the conditioning kernel's code (about 0.7 s), once for all workers
+hexdesign.design.kernels.load()

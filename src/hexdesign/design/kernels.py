@@ -1,0 +1,370 @@
+"""Compiled kernels (numba) of the design's certificates.
+
+:func:`condition_box_classes` is the per-matrix work of
+:func:`hexdesign.design.indices.condition_classes` (the leg rows of ``J_L`` at the
+boxes' centres, how far they move over each box, ``J_L^T J_L``, ``sigma_max``'s
+certified upper bound, both Weyl tests and the moment block's test), one box and
+pose at a time in compiled code instead of about 150 numpy operations over every
+box and pose: the cost of the certificate was numpy's per-operation overhead on
+small arrays (about 2.5 microseconds a 6 x 6 matrix), not arithmetic.
+
+This module imports numba (about 0.4 s): import it only where the kernel is
+needed (:func:`hexdesign.design.indices.condition_classes` does, on its first
+call). The compiled code is cached on disk (``cache=True``), so a new process
+loads it instead of compiling it again.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["condition_box_classes", "load"]
+
+
+@njit(cache=True)
+def _definite(m: np.ndarray, k: int, shift: float, rows: np.ndarray) -> bool:  # pragma: no cover
+    """Whether ``m[:k, :k] - shift I`` is positive definite: ``LDL^T`` without pivoting.
+
+    The same operations, in the same order, as ``indices._positive_definite`` for
+    one matrix (its lower triangle, updated in place in ``rows``); it stops at the
+    first pivot that is not positive (NaN included).
+    """
+    for i in range(k):
+        for c in range(i + 1):
+            rows[i, c] = m[i, c]
+        rows[i, i] = m[i, i] - shift
+    for j in range(k):
+        pivot = rows[j, j]
+        if not pivot > 0.0:
+            return False
+        inverse = 1.0 / pivot
+        for i in range(j + 1, k):
+            factor = rows[i, j] * inverse
+            for c in range(j + 1, i + 1):
+                rows[i, c] = rows[i, c] - factor * rows[c, j]
+    return True
+
+
+@njit(cache=True)
+def _square(m: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover
+    """``out = m @ m`` for a symmetric 6 x 6 ``m`` (the lower triangle computed, mirrored)."""
+    for i in range(6):
+        for j in range(i + 1):
+            s = 0.0
+            for c in range(6):
+                s += m[i, c] * m[c, j]
+            out[i, j] = s
+            out[j, i] = s
+
+
+def condition_box_classes(
+    centre: FloatArray,
+    platform: FloatArray,
+    base: FloatArray,
+    x: FloatArray,
+    k0: FloatArray,
+    dk: FloatArray,
+    dist: FloatArray,
+    reach: FloatArray,
+    qn: FloatArray,
+    ok: NDArray[np.bool_],
+    moment_test: NDArray[np.bool_],
+    good_at: float,
+    bad_at: float,
+) -> tuple[NDArray[np.int8], NDArray[np.bool_]]:
+    """Each box's class (1 good, -1 bad, 0 undecided) and whether the kernel left it to
+    the numpy path (its certificate of ``sigma_max`` failed, or a value is not finite).
+
+    Parameters
+    ----------
+    centre, platform, base
+        The poses: platform centres (P, 3), rotated platform directions ``q_i``
+        (P, L, 3), base directions ``a_i`` (L, 3); C-contiguous float arrays.
+    x
+        (n, 2): the boxes' centres (R1, r1), length units.
+    k0, dk
+        (n,): ``k = r1 / L`` at the centres and its largest change over the boxes.
+    dist
+        (n,): the boxes' half-diagonals, length units.
+    reach, qn
+        (P, L): ``sqrt(lambda_max)`` of the Gram matrix of ``(a_i, q_i)`` and ``|q_i|``.
+    ok
+        (n,): where ``L > 0`` over the box (elsewhere the class is 0).
+    moment_test
+        (n,): whether the moment block's bound is asked of the box.
+    good_at, bad_at
+        The thresholds of the condition number.
+
+    Returns
+    -------
+    classes, left
+        (n,) int8 and (n,) bool. Where ``left`` is set, ``classes`` is 0 and
+        meaningless: the caller decides those boxes by the numpy path.
+    """
+    kernel: Any = _box_classes  # a numba dispatcher
+    classes, left = kernel(
+        centre, platform, base, x, k0, dk, dist, reach, qn, ok, moment_test, good_at, bad_at
+    )
+    return classes, left
+
+
+def load() -> None:
+    """Load (or compile) the kernels now: about 0.5 s on the first call of a process
+    with the disk cache, 5 s without. The local pool's forkserver calls it, so that the
+    workers forked from it start with the compiled code."""
+    empty = np.empty((0, 3))
+    condition_box_classes(
+        empty,
+        np.empty((0, 0, 3)),
+        np.empty((0, 3)),
+        np.empty((0, 2)),
+        np.empty(0),
+        np.empty(0),
+        np.empty(0),
+        np.empty((0, 0)),
+        np.empty((0, 0)),
+        np.empty(0, np.bool_),
+        np.empty(0, np.bool_),
+        1.0,
+        1.0,
+    )
+
+
+@njit(cache=True)
+def _box_classes(
+    centre: np.ndarray,
+    platform: np.ndarray,
+    base: np.ndarray,
+    x: np.ndarray,
+    k0: np.ndarray,
+    dk: np.ndarray,
+    dist: np.ndarray,
+    reach: np.ndarray,
+    qn: np.ndarray,
+    ok: np.ndarray,
+    moment_test: np.ndarray,
+    good_at: float,
+    bad_at: float,
+) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover
+    """:func:`condition_box_classes`, compiled."""
+    n, n_poses, n_legs = x.shape[0], centre.shape[0], base.shape[0]
+    classes = np.zeros(n, np.int8)
+    left = np.zeros(n, np.bool_)
+    jac = np.empty((n_legs, 6))
+    mom = np.empty((n_legs, 3))
+    du = np.empty(n_legs)
+    gram = np.empty((6, 6))
+    work = np.empty((3, 6, 6))
+    mgram = np.empty((3, 3))
+    v = np.empty(6)
+    w = np.empty(6)
+    for b in range(n):
+        if not ok[b]:
+            continue
+        all_good, any_bad = True, False
+        k = k0[b]
+        kbig = abs(k) + dk[b]
+        for p in range(n_poses):
+            total, moved = _rows(
+                centre[p], platform[p], base, x[b], k, dk[b], dist[b], reach[p], qn[p], jac, mom, du
+            )
+            if not total >= 0.0:  # a leg of length 0 or a value not finite
+                left[b] = True
+                break
+            delta = math.sqrt(total)
+            for i in range(6):
+                for j in range(i + 1):
+                    s = 0.0
+                    for r in range(n_legs):
+                        s += jac[r, i] * jac[r, j]
+                    gram[i, j] = s
+                    gram[j, i] = s
+            low = _top_candidate(gram, work, v, w)
+            candidate = low * (1.0 + 1e-2)
+            top_hi = candidate * (1.0 + 1e-12)
+            # the certificate: candidate I - G positive definite (where it fails, the
+            # numpy path's eigenvalue decomposition)
+            for i in range(6):
+                for c in range(6):
+                    work[0, i, c] = -gram[i, c]
+            if not (low >= 0.0 and _definite(work[0], 6, -candidate, work[1])):
+                left[b] = True
+                break
+            # Weyl's inequality (see indices._weyl_shifts)
+            t = delta + (math.sqrt(top_hi) + delta) / good_at
+            all_good = all_good and _definite(gram, 6, t * t + 1e-12 * top_hi, work[1])
+            t = (math.sqrt(low * (1.0 - 1e-12)) - delta) / bad_at - delta
+            bad = (
+                math.isfinite(t)
+                and math.isfinite(top_hi)
+                and t > 0.0
+                and not _definite(gram, 6, t * t - 1e-12 * top_hi, work[1])
+            )
+            if moment_test[b] and not bad:
+                bad = _moment_bad(gram, mom, du, qn[p], kbig, moved, bad_at, mgram, work[1], w)
+            any_bad = any_bad or bad
+            if any_bad and not all_good:
+                break  # -1 whatever the other poses say
+        if not left[b]:
+            classes[b] = 1 if all_good else (-1 if any_bad else 0)
+    return classes, left
+
+
+@njit(cache=True)
+def _rows(
+    centre: np.ndarray,
+    platform: np.ndarray,
+    base: np.ndarray,
+    x: np.ndarray,
+    k: float,
+    change: float,
+    dist: float,
+    reach: np.ndarray,
+    qn: np.ndarray,
+    jac: np.ndarray,
+    mom: np.ndarray,
+    du: np.ndarray,
+) -> tuple[float, float]:  # pragma: no cover
+    """The rows ``[u_i, k (q_i x u_i)]`` of ``J_L`` at one box's centre and pose (into
+    ``jac``, ``q_i x u_i`` into ``mom``), ``|du_i|`` over the box (into ``du``), and
+    ``(delta^2, |dU|^2)`` (see ``indices._row_changes``); ``(-1, -1)`` where a leg's
+    length is 0 or not finite."""
+    total, moved = 0.0, 0.0
+    for i in range(base.shape[0]):
+        s0 = centre[0] + x[1] * platform[i, 0] - x[0] * base[i, 0]
+        s1 = centre[1] + x[1] * platform[i, 1] - x[0] * base[i, 1]
+        s2 = centre[2] + x[1] * platform[i, 2] - x[0] * base[i, 2]
+        rho = math.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
+        if not (rho > 0.0 and math.isfinite(rho)):
+            return -1.0, -1.0
+        u0, u1, u2 = s0 / rho, s1 / rho, s2 / rho
+        q0, q1, q2 = platform[i, 0], platform[i, 1], platform[i, 2]
+        mom[i, 0] = q1 * u2 - q2 * u1
+        mom[i, 1] = q2 * u0 - q0 * u2
+        mom[i, 2] = q0 * u1 - q1 * u0
+        jac[i, 0], jac[i, 1], jac[i, 2] = u0, u1, u2
+        jac[i, 3], jac[i, 4], jac[i, 5] = k * mom[i, 0], k * mom[i, 1], k * mom[i, 2]
+        ratio = dist * reach[i] / rho  # sin theta
+        if ratio < 1.0:
+            d = ratio * math.sqrt(2.0 / (1.0 + math.sqrt(max(1.0 - ratio * ratio, 0.0))))
+        else:
+            d = 2.0
+        du[i] = d
+        dw = change * qn[i] + abs(k) * qn[i] * d
+        total += d * d + dw * dw
+        moved += d * d
+    if not math.isfinite(total):
+        return -1.0, -1.0
+    return total, moved
+
+
+@njit(cache=True)
+def _top_candidate(
+    gram: np.ndarray, work: np.ndarray, v: np.ndarray, w: np.ndarray
+) -> float:  # pragma: no cover
+    """A lower bound on ``lambda_max(gram)`` (6 x 6, PSD) to certify, as
+    ``indices._top_candidates``: the Rayleigh quotient of ``G^24 e_j`` (``G^8`` by
+    squaring, scaled by the trace; ``j`` its largest diagonal entry); -1 where the
+    trace is not finite and positive."""
+    trace = 0.0
+    for i in range(6):
+        trace += gram[i, i]
+    if not (math.isfinite(trace) and trace > 0.0):
+        return -1.0
+    for i in range(6):
+        for j in range(6):
+            work[1, i, j] = gram[i, j] / trace
+    _square(work[1], work[2])
+    _square(work[2], work[1])
+    _square(work[1], work[2])
+    power = work[2]
+    j = 0
+    for i in range(1, 6):
+        if power[i, i] > power[j, j]:
+            j = i
+    for i in range(6):
+        v[i] = power[i, j]
+    for _ in range(2):
+        norm = 0.0
+        for i in range(6):
+            s = 0.0
+            for c in range(6):
+                s += power[i, c] * v[c]
+            w[i] = s
+            norm += s * s
+        norm = math.sqrt(norm)
+        if not norm > 0.0:
+            norm = 1.0
+        for i in range(6):
+            v[i] = w[i] / norm
+    num, den = 0.0, 0.0
+    for i in range(6):
+        s = 0.0
+        for c in range(6):
+            s += gram[i, c] * v[c]
+        num += v[i] * s
+        den += v[i] * v[i]
+    return max(num / max(den, 1e-300), 0.0)
+
+
+@njit(cache=True)
+def _moment_bad(
+    gram: np.ndarray,
+    mom: np.ndarray,
+    du: np.ndarray,
+    qn: np.ndarray,
+    kbig: float,
+    moved: float,
+    bad_at: float,
+    mgram: np.ndarray,
+    rows: np.ndarray,
+    w: np.ndarray,
+) -> bool:  # pragma: no cover
+    """The moment block's test at one box and pose, as ``indices._small_moment_bad``:
+    ``kappa >= top / (kbig (sigma_3(M) + |dM|)) >= bad_at`` with ``top = sigma_max(U) -
+    |dU|``, ``sigma_max(U)^2`` bounded below by a Rayleigh quotient of ``U^T U``
+    (``gram``'s upper-left block) and ``sigma_3(M)`` above ``t`` tested on ``M^T M``.
+    ``moved`` is ``|dU|^2``."""
+    n_legs = mom.shape[0]
+    j = 0
+    for i in range(1, 3):
+        if gram[i, i] > gram[j, j]:
+            j = i
+    norm = math.sqrt(gram[0, j] * gram[0, j] + gram[1, j] * gram[1, j] + gram[2, j] * gram[2, j])
+    if not norm > 0.0:
+        norm = 1.0
+    for i in range(3):
+        w[i] = gram[i, j] / norm
+    num, den = 0.0, 0.0
+    for i in range(3):
+        s = gram[i, 0] * w[0] + gram[i, 1] * w[1] + gram[i, 2] * w[2]
+        num += s * w[i]
+        den += w[i] * w[i]
+    top = math.sqrt(max(num / max(den, 1e-300), 0.0) * (1.0 - 1e-12)) - math.sqrt(moved)
+    if not top > 0.0:
+        return False
+    if kbig == 0.0:
+        return True
+    d_m = 0.0
+    for i in range(n_legs):
+        d_m += (qn[i] * du[i]) * (qn[i] * du[i])
+    t = top / (kbig * bad_at) - math.sqrt(d_m)
+    trace = 0.0
+    for i in range(3):
+        for c in range(i + 1):
+            s = 0.0
+            for r in range(n_legs):
+                s += mom[r, i] * mom[r, c]
+            mgram[i, c] = s
+            mgram[c, i] = s
+        trace += mgram[i, i]
+    if not (math.isfinite(t) and math.isfinite(trace) and t > 0.0):
+        return False
+    return not _definite(mgram, 3, t * t - 1e-12 * trace, rows)
