@@ -197,19 +197,23 @@ def _box_classes(
             if not (low >= 0.0 and _definite(work[0], 6, -candidate, work[1])):
                 left[b] = True
                 break
-            # Weyl's inequality (see indices._weyl_shifts)
-            t = delta + (math.sqrt(top_hi) + delta) / good_at
-            all_good = all_good and _definite(gram, 6, t * t + 1e-12 * top_hi, work[1])
-            t = (math.sqrt(low * (1.0 - 1e-12)) - delta) / bad_at - delta
-            bad = (
-                math.isfinite(t)
-                and math.isfinite(top_hi)
-                and t > 0.0
-                and not _definite(gram, 6, t * t - 1e-12 * top_hi, work[1])
-            )
-            if moment_test[b] and not bad:
-                bad = _moment_bad(gram, mom, du, qn[p], kbig, moved, bad_at, mgram, work[1], w)
-            any_bad = any_bad or bad
+            # Weyl's inequality (see indices._weyl_shifts); each test only while its
+            # answer can still change the box's class
+            if all_good:
+                t = delta + (math.sqrt(top_hi) + delta) / good_at
+                all_good = _definite(gram, 6, t * t + 1e-12 * top_hi, work[1])
+            if not any_bad:
+                t = (math.sqrt(low * (1.0 - 1e-12)) - delta) / bad_at - delta
+                any_bad = (
+                    math.isfinite(t)
+                    and math.isfinite(top_hi)
+                    and t > 0.0
+                    and not _definite(gram, 6, t * t - 1e-12 * top_hi, work[1])
+                )
+                if moment_test[b] and not any_bad:
+                    any_bad = _moment_bad(
+                        gram, mom, du, qn[p], kbig, moved, bad_at, mgram, work[1], w
+                    )
             if any_bad and not all_good:
                 break  # -1 whatever the other poses say
         if not left[b]:
