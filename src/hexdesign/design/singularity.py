@@ -468,6 +468,7 @@ class FreeCertifier:
             h /= 2
         self.resolution = h
         self._poly = _design_polynomials(problem, window)
+        self._first = _first_cells(window, window.size / initial)  # every question's start
         # Each cell's class depends on the cell alone: remembered across questions,
         # keyed by (depth, column, row) on the quadtree's grid of that depth.
         self._known: dict[tuple[int, int, int], bool] = {}
@@ -482,7 +483,7 @@ class FreeCertifier:
             return True
         shapely.prepare(clip)
         poly, h = self._poly, self.window.size / self.initial
-        lo = _first_cells(self.window, h)
+        lo = self._first
         bx0, by0, bx1, by1 = clip.bounds
         depth = 0
         while len(lo):
