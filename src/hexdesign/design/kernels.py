@@ -1,5 +1,9 @@
 """Compiled kernels (numba) of the design's certificates.
 
+:func:`free_cells` is the singularity-free certificate of a quadtree's cells
+(``hexdesign.design.singularity``'s Bernstein coefficients of ``Q`` over each cell
+and segment, and the bound on ``|det J~|``), cell by cell.
+
 :func:`condition_box_classes` is the per-matrix work of
 :func:`hexdesign.design.indices.condition_classes` (the leg rows of ``J_L`` at the
 boxes' centres, how far they move over each box, ``J_L^T J_L``, ``sigma_max``'s
@@ -25,10 +29,10 @@ from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["condition_box_classes", "load"]
+__all__ = ["condition_box_classes", "free_cells", "load"]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _definite(m: np.ndarray, k: int, shift: float, rows: np.ndarray) -> bool:  # pragma: no cover
     """Whether ``m[:k, :k] - shift I`` is positive definite: ``LDL^T`` without pivoting.
 
@@ -52,7 +56,7 @@ def _definite(m: np.ndarray, k: int, shift: float, rows: np.ndarray) -> bool:  #
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _square(m: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover
     """``out = m @ m`` for a symmetric 6 x 6 ``m`` (the lower triangle computed, mirrored)."""
     for i in range(6):
@@ -117,7 +121,7 @@ def condition_box_classes(
 
 def load() -> None:
     """Load (or compile) the kernels now: about 0.5 s on the first call of a process
-    with the disk cache, 5 s without. The local pool's forkserver calls it, so that the
+    with the disk cache, 5 to 10 s without. The local pool's forkserver calls it, so that the
     workers forked from it start with the compiled code."""
     empty = np.empty((0, 3))
     condition_box_classes(
@@ -135,9 +139,20 @@ def load() -> None:
         1.0,
         1.0,
     )
+    free_cells(
+        np.empty((0, 4, 4, 4)),
+        np.empty(0),
+        np.empty((0, 2)),
+        np.empty((0, 2)),
+        np.empty((1, 4, 4)),
+        (np.empty((0, 2)), np.empty((0, 2))),
+        (np.empty((0, 3)), np.empty((0, 0, 3)), np.empty((0, 3)), np.empty((0, 3))),
+        np.eye(4),
+        1.0,
+    )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _box_classes(
     centre: np.ndarray,
     platform: np.ndarray,
@@ -221,7 +236,7 @@ def _box_classes(
     return classes, left
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _rows(
     centre: np.ndarray,
     platform: np.ndarray,
@@ -269,7 +284,7 @@ def _rows(
     return total, moved
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _top_candidate(
     gram: np.ndarray, work: np.ndarray, v: np.ndarray, w: np.ndarray
 ) -> float:  # pragma: no cover
@@ -318,7 +333,7 @@ def _top_candidate(
     return max(num / max(den, 1e-300), 0.0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _moment_bad(
     gram: np.ndarray,
     mom: np.ndarray,
@@ -372,3 +387,174 @@ def _moment_bad(
     if not (math.isfinite(t) and math.isfinite(trace) and t > 0.0):
         return False
     return not _definite(mgram, 3, t * t - 1e-12 * trace, rows)
+
+
+def free_cells(
+    coeffs: FloatArray,
+    guard: FloatArray,
+    xs: FloatArray,
+    ys: FloatArray,
+    pieces: FloatArray,
+    corners: tuple[FloatArray, FloatArray],
+    segments: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    to_bernstein: FloatArray,
+    smallest: float,
+) -> NDArray[np.bool_]:
+    """Which cells ``xs[n] x ys[n]`` are certified free of singularity on every segment:
+    the certificate of ``design.singularity._certified_free``, cell by cell.
+
+    Parameters
+    ----------
+    coeffs, guard
+        ``Q``'s power coefficients (S, 4, 4, 4) in ``(X, Y, lambda)`` and the
+        certificates' margins (S,).
+    xs, ys
+        (n, 2): the cells' ranges in ``X`` and ``Y`` (the window's unit coordinates).
+    pieces
+        (K, 4, 4): the matrices taking power coefficients in ``lambda`` to
+        Bernstein ones on each lambda piece.
+    corners
+        ``(R1, r1)``, (n, 2) each: the cells' ranges in length units.
+    segments
+        ``(base, platform, start, step)``: (L, 3), (S, L, 3), (S, 3), (S, 3).
+    to_bernstein
+        (4, 4): power to Bernstein coefficients on [0, 1] (degree 3).
+    smallest
+        The least ``|det J~|`` asked for (``IDENTICALLY_SINGULAR``).
+
+    Returns
+    -------
+    ndarray of bool, (n,)
+        Free where, on every segment and lambda piece, the Bernstein coefficients
+        of ``Q`` over the cell are all above ``guard`` or all below ``-guard``, and
+        ``min |R1|^3 min |Q| / prod_i max rho_i`` is above ``smallest``.
+    """
+    kernel: Any = _free_cells
+    base, platform, start, step = segments
+    out: NDArray[np.bool_] = kernel(
+        coeffs,
+        guard,
+        xs,
+        ys,
+        pieces,
+        corners[0],
+        corners[1],
+        base,
+        platform,
+        start,
+        step,
+        to_bernstein,
+        smallest,
+    )
+    return out
+
+
+#: Binomial coefficients ``comb(i, j)``, (4, 4).
+_COMB = np.array([[math.comb(i, j) for j in range(4)] for i in range(4)], float)
+
+
+@njit(cache=True, error_model="numpy")
+def _axis_matrix(
+    lo: float, hi: float, to_bernstein: np.ndarray, out: np.ndarray
+) -> None:  # pragma: no cover
+    """``design.singularity._axis_matrices`` of one range: power coefficients in ``t`` to
+    Bernstein ones in ``s`` on ``t = lo + (hi - lo) s``."""
+    w = hi - lo
+    shift = np.zeros((4, 4))
+    for i in range(4):
+        for j in range(i + 1):
+            shift[j, i] = _COMB[i, j] * lo ** (i - j) * w**j
+    for k in range(4):
+        for i in range(4):
+            s = 0.0
+            for j in range(4):
+                s += to_bernstein[k, j] * shift[j, i]
+            out[k, i] = s
+
+
+@njit(cache=True, error_model="numpy")
+def _free_cells(
+    coeffs: np.ndarray,
+    guard: np.ndarray,
+    xs: np.ndarray,
+    ys: np.ndarray,
+    pieces: np.ndarray,
+    R1: np.ndarray,
+    r1: np.ndarray,
+    base: np.ndarray,
+    platform: np.ndarray,
+    start: np.ndarray,
+    step: np.ndarray,
+    to_bernstein: np.ndarray,
+    smallest: float,
+) -> np.ndarray:  # pragma: no cover
+    """:func:`free_cells`, compiled."""
+    n, n_seg, n_pieces, n_legs = xs.shape[0], coeffs.shape[0], pieces.shape[0], base.shape[0]
+    free = np.zeros(n, np.bool_)
+    mx = np.empty((4, 4))
+    my = np.empty((4, 4))
+    t1 = np.empty((4, 4, 4))
+    t2 = np.empty((4, 4, 4))
+    for m in range(n):
+        if R1[m, 0] <= 0.0 and R1[m, 1] >= 0.0:
+            continue  # across R1 = 0: never free
+        cube = min(abs(R1[m, 0]), abs(R1[m, 1])) ** 3
+        _axis_matrix(xs[m, 0], xs[m, 1], to_bernstein, mx)
+        _axis_matrix(ys[m, 0], ys[m, 1], to_bernstein, my)
+        ok = True
+        for s in range(n_seg):
+            g = guard[s]
+            qmin = np.inf
+            for h in range(n_pieces):
+                # B[a, b, c] = sum mx[a, i] my[b, j] pieces[h, c, k] coeffs[s, i, j, k]
+                for i in range(4):
+                    for j in range(4):
+                        for c in range(4):
+                            acc = 0.0
+                            for k in range(4):
+                                acc += pieces[h, c, k] * coeffs[s, i, j, k]
+                            t1[i, j, c] = acc
+                for i in range(4):
+                    for b in range(4):
+                        for c in range(4):
+                            acc = 0.0
+                            for j in range(4):
+                                acc += my[b, j] * t1[i, j, c]
+                            t2[i, b, c] = acc
+                sign = 0
+                for a in range(4):
+                    for b in range(4):
+                        for c in range(4):
+                            acc = 0.0
+                            for i in range(4):
+                                acc += mx[a, i] * t2[i, b, c]
+                            if acc > g:
+                                sign |= 1
+                            elif acc < -g:
+                                sign |= 2
+                            else:
+                                sign = 3
+                            qmin = min(qmin, abs(acc))
+                if sign == 3:
+                    ok = False
+                    break
+            if not ok:
+                break
+            # prod_i max rho_i over the cell x [0, 1]: at its 8 corners (rho_i convex)
+            lengths = 1.0
+            for leg in range(n_legs):
+                top = 0.0
+                for x in (R1[m, 0], R1[m, 1]):
+                    for y in (r1[m, 0], r1[m, 1]):
+                        v0 = start[s, 0] + y * platform[s, leg, 0] - x * base[leg, 0]
+                        v1 = start[s, 1] + y * platform[s, leg, 1] - x * base[leg, 1]
+                        v2 = start[s, 2] + y * platform[s, leg, 2] - x * base[leg, 2]
+                        top = max(top, math.sqrt(v0 * v0 + v1 * v1 + v2 * v2))
+                        v0, v1, v2 = v0 + step[s, 0], v1 + step[s, 1], v2 + step[s, 2]
+                        top = max(top, math.sqrt(v0 * v0 + v1 * v1 + v2 * v2))
+                lengths *= top
+            if not cube * qmin / lengths > smallest:
+                ok = False
+                break
+        free[m] = ok
+    return free

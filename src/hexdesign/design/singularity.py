@@ -35,7 +35,6 @@ from hexdesign.check.singularity import (
     TO_BERNSTEIN,
     SegmentTable,
     jacobian,
-    leg_vectors,
     require_six_legs,
     segment_table,
 )
@@ -239,10 +238,7 @@ def _classify_free(
     for k in LAMBDA_PIECES:
         if not len(todo):
             break
-        per_block = max(1, BLOCK // (64 * k * len(poly.coeffs)))
-        for b0 in range(0, len(todo), per_block):
-            idx = todo[b0 : b0 + per_block]
-            free[idx] = _certified_free(poly, xs[idx], ys[idx], _pieces(k))
+        free[todo] = _certified_free(poly, xs[todo], ys[todo], _pieces(k))
         todo = todo[~free[todo]]
     return free
 
@@ -255,20 +251,24 @@ def _certified_free(
     As the check does, ask more than no root: ``|det J~| = |R1^3 Q| / prod rho_i``
     above ``IDENTICALLY_SINGULAR`` on the whole cell. ``|Q|`` is at least the
     smallest ``|Bernstein coefficient|`` of a piece; each ``rho_i``, convex, is at
-    most its largest value at the 8 corners of cell x [0, 1].
+    most its largest value at the 8 corners of cell x [0, 1]. Cell by cell in the
+    compiled :func:`hexdesign.design.kernels.free_cells` (in numpy, the per-call
+    overhead on a few cells at a time cost more than the arithmetic).
     """
-    n_seg = len(poly.coeffs)
-    guard = poly.guard[None, :, None]
-    bern = _bernstein_3d(poly.coeffs, xs, ys, lams).reshape(len(xs), n_seg, len(lams), 64)
-    pos = np.all(bern > guard[..., None], axis=-1)
-    neg = np.all(bern < -guard[..., None], axis=-1)
-    R1 = poly.cx + poly.hx * xs  # (m, 2)
-    r1 = poly.cy + poly.hy * ys
-    straddles = (R1[:, 0] <= 0.0) & (R1[:, 1] >= 0.0)
-    cube = np.where(straddles, 0.0, np.min(np.abs(R1), axis=1)) ** 3  # min R1^3
-    qmin = np.min(np.abs(bern), axis=(-1, -2))  # (m, S)
-    lower = cube[:, None] * qmin / _largest_lengths(poly.table, R1, r1)
-    return np.asarray(np.all(np.all(pos | neg, axis=-1) & (lower > IDENTICALLY_SINGULAR), axis=-1))
+    from hexdesign.design.kernels import free_cells
+
+    table = poly.table
+    return free_cells(
+        poly.coeffs,
+        poly.guard,
+        np.ascontiguousarray(xs, float),
+        np.ascontiguousarray(ys, float),
+        _axis_matrices(lams[:, 0], lams[:, 1]),
+        (poly.cx + poly.hx * xs, poly.cy + poly.hy * ys),
+        (table.base, table.platform, table.start, table.step),
+        TO_BERNSTEIN,
+        IDENTICALLY_SINGULAR,
+    )
 
 
 def _certified_singular(poly: _DesignPolynomials, xs: FloatArray, ys: FloatArray) -> BoolArray:
@@ -300,18 +300,6 @@ def _certified_singular(poly: _DesignPolynomials, xs: FloatArray, ys: FloatArray
             axis=-1,
         )
     )
-
-
-def _largest_lengths(table: SegmentTable, R1: FloatArray, r1: FloatArray) -> FloatArray:
-    """``prod_i max rho_i`` over each cell ``R1[n] x r1[n] x [0, 1]``, shape (n, S)."""
-    corners = []
-    for x in (R1[:, 0], R1[:, 1]):
-        for y in (r1[:, 0], r1[:, 1]):
-            v0 = leg_vectors(table.base, table.platform, table.start, x, y)  # (n, S, L, 3)
-            for lam in (0.0, 1.0):
-                v = v0 + lam * table.step[None, :, None, :]
-                corners.append(np.sqrt(np.sum(v * v, axis=-1)))
-    return np.asarray(np.prod(np.max(np.stack(corners), axis=0), axis=-1))
 
 
 def _extreme_lambdas(cubic: FloatArray) -> FloatArray:
