@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["condition_box_classes", "free_cells", "load"]
+__all__ = ["condition_box_classes", "free_cells", "load", "singular_cells"]
 
 
 @njit(cache=True, error_model="numpy")
@@ -149,6 +149,9 @@ def load() -> None:
         (np.empty((0, 3)), np.empty((0, 0, 3)), np.empty((0, 3)), np.empty((0, 3))),
         np.eye(4),
         1.0,
+    )
+    singular_cells(
+        np.empty((0, 4, 4, 4)), np.empty(0), np.empty((0, 2)), np.empty((0, 2)), np.eye(4)
     )
 
 
@@ -558,3 +561,95 @@ def _free_cells(
                 break
         free[m] = ok
     return free
+
+
+def singular_cells(
+    coeffs: FloatArray, guard: FloatArray, xs: FloatArray, ys: FloatArray, to_bernstein: FloatArray
+) -> NDArray[np.bool_]:
+    """Which cells ``xs[n] x ys[n]`` are certified singular throughout: the certificate of
+    ``design.singularity._certified_singular``, cell by cell.
+
+    For some segment, at the two lambdas where ``Q``'s cubic at the cell's centre is
+    largest and smallest on [0, 1], the 2-D Bernstein coefficients over the cell are
+    all above ``guard`` at the one and all below ``-guard`` at the other (every
+    design of the cell then has a root between them). Arguments as :func:`free_cells`.
+    """
+    kernel: Any = _singular_cells
+    out: NDArray[np.bool_] = kernel(coeffs, guard, xs, ys, to_bernstein)
+    return out
+
+
+@njit(cache=True, error_model="numpy")
+def _extreme_lambdas(cubic: np.ndarray) -> tuple[float, float]:  # pragma: no cover
+    """``design.singularity._extreme_lambdas`` of one cubic: the lambdas in [0, 1] where
+    it is largest and smallest (the first of equal values, among 0, 1 and the
+    critical points inside)."""
+    c1, c2, c3 = cubic[1], cubic[2], cubic[3]
+    a, b = 3 * c3, 2 * c2
+    disc = b * b - 4 * a * c1
+    root = math.sqrt(disc) if disc >= 0 else math.nan
+    if abs(a) > 1e-300:
+        t1, t2 = (-b - root) / (2 * a), (-b + root) / (2 * a)
+    else:
+        t1, t2 = -c1 / b, math.nan
+    cands = (0.0, 1.0, t1 if 0 < t1 < 1 else 0.0, t2 if 0 < t2 < 1 else 0.0)
+    hi = lo = 0.0
+    v_hi = v_lo = 0.0
+    for n in range(4):
+        t = cands[n]
+        v = cubic[0] + cubic[1] * t + cubic[2] * (t * t) + cubic[3] * (t * t * t)
+        if n == 0 or v > v_hi:
+            hi, v_hi = t, v
+        if n == 0 or v < v_lo:
+            lo, v_lo = t, v
+    return hi, lo
+
+
+@njit(cache=True, error_model="numpy")
+def _singular_cells(
+    coeffs: np.ndarray, guard: np.ndarray, xs: np.ndarray, ys: np.ndarray, to_bernstein: np.ndarray
+) -> np.ndarray:  # pragma: no cover
+    """:func:`singular_cells`, compiled."""
+    n, n_seg = xs.shape[0], coeffs.shape[0]
+    out = np.zeros(n, np.bool_)
+    mx = np.empty((4, 4))
+    my = np.empty((4, 4))
+    cubic = np.empty(4)
+    at = np.empty((4, 4))
+    for m in range(n):
+        xc, yc = (xs[m, 0] + xs[m, 1]) / 2, (ys[m, 0] + ys[m, 1]) / 2
+        _axis_matrix(xs[m, 0], xs[m, 1], to_bernstein, mx)
+        _axis_matrix(ys[m, 0], ys[m, 1], to_bernstein, my)
+        for s in range(n_seg):
+            for k in range(4):
+                acc = 0.0
+                for i in range(4):
+                    for j in range(4):
+                        acc += xc**i * yc**j * coeffs[s, i, j, k]
+                cubic[k] = acc
+            g = guard[s]
+            both = True
+            for which, lam in enumerate(_extreme_lambdas(cubic)):
+                for i in range(4):
+                    for j in range(4):
+                        acc = 0.0
+                        for k in range(4):
+                            acc += lam**k * coeffs[s, i, j, k]
+                        at[i, j] = acc
+                for a in range(4):
+                    for b in range(4):
+                        acc = 0.0
+                        for i in range(4):
+                            for j in range(4):
+                                acc += mx[a, i] * my[b, j] * at[i, j]
+                        if not (acc > g if which == 0 else acc < -g):
+                            both = False
+                            break
+                    if not both:
+                        break
+                if not both:
+                    break
+            if both:
+                out[m] = True
+                break
+    return out

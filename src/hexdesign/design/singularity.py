@@ -28,7 +28,6 @@ import shapely
 from numpy.typing import NDArray
 
 from hexdesign.check.singularity import (
-    BLOCK,
     CHEB,
     CHEB01,
     IDENTICALLY_SINGULAR,
@@ -217,11 +216,7 @@ def _classify(
     poly: _DesignPolynomials, xs: FloatArray, ys: FloatArray
 ) -> tuple[BoolArray, BoolArray]:
     """Which cells are certified free (every segment), which singular (some segment)."""
-    singular = np.zeros(len(xs), bool)
-    per_block = max(1, BLOCK // (64 * len(poly.coeffs)))
-    for b0 in range(0, len(xs), per_block):
-        sl = slice(b0, b0 + per_block)
-        singular[sl] = _certified_singular(poly, xs[sl], ys[sl])
+    singular = _certified_singular(poly, xs, ys)
     free = _classify_free(poly, xs, ys, skip=singular)
     return free, singular & ~free
 
@@ -274,57 +269,17 @@ def _certified_free(
 def _certified_singular(poly: _DesignPolynomials, xs: FloatArray, ys: FloatArray) -> BoolArray:
     """Singular throughout: at two lambdas some segment's polynomial has opposite
     certified signs over the cell, so every design has a root between them. The
-    lambdas: where the cubic at the cell centre is largest and smallest on [0, 1]."""
-    guard = poly.guard
-    xc, yc = xs.mean(axis=1), ys.mean(axis=1)
-    px = xc[:, None] ** np.arange(4)
-    py = yc[:, None] ** np.arange(4)
-    m, S = len(xs), len(poly.coeffs)
-    # Matrix products, not multi-operand einsums (see _bernstein_3d).
-    in_y = (py @ poly.coeffs.transpose(2, 0, 1, 3).reshape(4, -1)).reshape(m, S, 4, 4)
-    cubic = (px[:, None, None, :] @ in_y)[:, :, 0, :]  # (m, S, 4)
-    lams = _extreme_lambdas(cubic)  # (m, S, 2): argmax, argmin
-    lp = lams[..., None] ** np.arange(4)  # (m, S, 2, 4)
-    per_seg = lp.transpose(1, 0, 2, 3).reshape(S, 2 * m, 4)
-    at = per_seg @ poly.coeffs.reshape(S, 16, 4).transpose(0, 2, 1)  # (S, m 2, i j)
-    at = at.reshape(S, m, 2, 4, 4).transpose(1, 3, 0, 2, 4).reshape(m, 4, -1)  # (m, i, s c j)
-    mx = _axis_matrices(xs[:, 0], xs[:, 1])
-    my = _axis_matrices(ys[:, 0], ys[:, 1])
-    b2 = (mx @ at).reshape(m, 4 * S * 2, 4) @ my.transpose(0, 2, 1)  # (m, a s c, b)
-    b2 = b2.reshape(m, 4, S, 2, 4).transpose(0, 2, 3, 1, 4).reshape(m, S, 2, 16)
-    g = guard[None, :]
-    return np.asarray(
-        np.any(
-            np.all(b2[:, :, 0] > g[..., None], axis=-1)
-            & np.all(b2[:, :, 1] < -g[..., None], axis=-1),
-            axis=-1,
-        )
-    )
+    lambdas: where the cubic at the cell centre is largest and smallest on [0, 1]. Cell
+    by cell in the compiled :func:`hexdesign.design.kernels.singular_cells`."""
+    from hexdesign.design.kernels import singular_cells
 
-
-def _extreme_lambdas(cubic: FloatArray) -> FloatArray:
-    """The lambdas in [0, 1] where each cubic is largest and smallest, shape (..., 2)."""
-    c1, c2, c3 = cubic[..., 1], cubic[..., 2], cubic[..., 3]
-    a, b = 3 * c3, 2 * c2
-    with np.errstate(divide="ignore", invalid="ignore"):
-        disc = b * b - 4 * a * c1
-        root = np.sqrt(np.where(disc >= 0, disc, np.nan))
-        quad = np.abs(a) > 1e-300
-        t1 = np.where(quad, (-b - root) / (2 * a), -c1 / b)
-        t2 = np.where(quad, (-b + root) / (2 * a), np.nan)
-    cands = np.stack(
-        [
-            np.zeros_like(c1),
-            np.ones_like(c1),
-            np.where((t1 > 0) & (t1 < 1), t1, 0.0),
-            np.where((t2 > 0) & (t2 < 1), t2, 0.0),
-        ],
-        axis=-1,
+    return singular_cells(
+        poly.coeffs,
+        poly.guard,
+        np.ascontiguousarray(xs, float),
+        np.ascontiguousarray(ys, float),
+        TO_BERNSTEIN,
     )
-    vals = np.sum(cubic[..., None, :] * cands[..., None] ** np.arange(4), axis=-1)
-    hi = np.take_along_axis(cands, np.argmax(vals, axis=-1)[..., None], axis=-1)
-    lo = np.take_along_axis(cands, np.argmin(vals, axis=-1)[..., None], axis=-1)
-    return np.concatenate([hi, lo], axis=-1)
 
 
 def singularity_free_region(
