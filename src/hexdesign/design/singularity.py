@@ -208,8 +208,16 @@ LAMBDA_PIECES = (1, 4, 16)
 
 
 def _pieces(k: int) -> FloatArray:
-    edges = np.linspace(0.0, 1.0, k + 1)
-    return np.column_stack([edges[:-1], edges[1:]])
+    """Bernstein matrices (k, 4, 4) of ``k`` equal lambda pieces (:func:`_axis_matrices`),
+    computed once for each ``k``."""
+    found = _PIECES.get(k)
+    if found is None:
+        edges = np.linspace(0.0, 1.0, k + 1)
+        found = _PIECES[k] = _axis_matrices(edges[:-1], edges[1:])
+    return found
+
+
+_PIECES: dict[int, FloatArray] = {}
 
 
 def _classify(
@@ -239,7 +247,7 @@ def _classify_free(
 
 
 def _certified_free(
-    poly: _DesignPolynomials, xs: FloatArray, ys: FloatArray, lams: FloatArray
+    poly: _DesignPolynomials, xs: FloatArray, ys: FloatArray, pieces: FloatArray
 ) -> BoolArray:
     """Free on every segment: on each lambda piece the Bernstein coefficients share a sign.
 
@@ -258,7 +266,7 @@ def _certified_free(
         poly.guard,
         np.ascontiguousarray(xs, float),
         np.ascontiguousarray(ys, float),
-        _axis_matrices(lams[:, 0], lams[:, 1]),
+        pieces,
         (poly.cx + poly.hx * xs, poly.cy + poly.hy * ys),
         (table.base, table.platform, table.start, table.step),
         TO_BERNSTEIN,
