@@ -839,12 +839,22 @@ def _classify_nodes(
     evaluate: list[tuple[int, int, int, int]] = []
     if size < 2:
         evaluate = [(0, n, 0, n)]
+    # needed[a, c] = how many nodes (i < a, j < c) are needed: a block's count in 4 reads
+    needed = np.zeros((n + 2, n + 2), np.intp)
+    needed[1:, 1:] = np.cumsum(np.cumsum(need, axis=0), axis=1)
     while blocks and size >= 2:
-        spans = [(i, min(i + size, n), j, min(j + size, n)) for i, j in blocks]
-        spans = [s for s in spans if need[s[0] : s[1] + 1, s[2] : s[3] + 1].any()]
-        if not spans:
+        starts = np.array(blocks).reshape(-1, 2)
+        ends = np.minimum(starts + size, n)
+        i0, i1, j0, j1 = starts[:, 0], ends[:, 0] + 1, starts[:, 1], ends[:, 1] + 1
+        keep = needed[i1, j1] - needed[i0, j1] - needed[i1, j0] + needed[i0, j0] > 0
+        if not keep.any():
             break
-        box = np.array([[xs[a], xs[b], ys[c], ys[d]] for a, b, c, d in spans])
+        starts, ends = starts[keep], ends[keep]
+        spans = [
+            (int(i), int(e), int(j), int(f))
+            for (i, j), (e, f) in zip(starts.tolist(), ends.tolist(), strict=True)
+        ]
+        box = np.column_stack([xs[starts[:, 0]], xs[ends[:, 0]], ys[starts[:, 1]], ys[ends[:, 1]]])
         centres = np.column_stack([(box[:, 0] + box[:, 1]) / 2, (box[:, 2] + box[:, 3]) / 2])
         halves = np.column_stack([(box[:, 1] - box[:, 0]) / 2, (box[:, 3] - box[:, 2]) / 2])
         classes = condition_classes(
@@ -854,7 +864,7 @@ def _classify_nodes(
         for (a, b, c, d), decided in zip(spans, classes, strict=True):
             sl = (slice(a, b + 1), slice(c, d + 1))
             if decided:
-                known[sl] = np.where(need[sl], decided, known[sl])
+                known[sl][need[sl]] = decided
             elif size > 2:
                 half = size // 2
                 blocks += [(a, c), (a + half, c), (a, c + half), (a + half, c + half)]
