@@ -28,14 +28,12 @@ import shapely
 from numpy.typing import NDArray
 
 from hexdesign.check.singularity import (
-    BLOCK,
     CHEB,
     CHEB01,
     IDENTICALLY_SINGULAR,
     TO_BERNSTEIN,
     SegmentTable,
     jacobian,
-    leg_vectors,
     require_six_legs,
     segment_table,
 )
@@ -210,19 +208,23 @@ LAMBDA_PIECES = (1, 4, 16)
 
 
 def _pieces(k: int) -> FloatArray:
-    edges = np.linspace(0.0, 1.0, k + 1)
-    return np.column_stack([edges[:-1], edges[1:]])
+    """Bernstein matrices (k, 4, 4) of ``k`` equal lambda pieces (:func:`_axis_matrices`),
+    computed once for each ``k``."""
+    found = _PIECES.get(k)
+    if found is None:
+        edges = np.linspace(0.0, 1.0, k + 1)
+        found = _PIECES[k] = _axis_matrices(edges[:-1], edges[1:])
+    return found
+
+
+_PIECES: dict[int, FloatArray] = {}
 
 
 def _classify(
     poly: _DesignPolynomials, xs: FloatArray, ys: FloatArray
 ) -> tuple[BoolArray, BoolArray]:
     """Which cells are certified free (every segment), which singular (some segment)."""
-    singular = np.zeros(len(xs), bool)
-    per_block = max(1, BLOCK // (64 * len(poly.coeffs)))
-    for b0 in range(0, len(xs), per_block):
-        sl = slice(b0, b0 + per_block)
-        singular[sl] = _certified_singular(poly, xs[sl], ys[sl])
+    singular = _certified_singular(poly, xs, ys)
     free = _classify_free(poly, xs, ys, skip=singular)
     return free, singular & ~free
 
@@ -239,104 +241,53 @@ def _classify_free(
     for k in LAMBDA_PIECES:
         if not len(todo):
             break
-        per_block = max(1, BLOCK // (64 * k * len(poly.coeffs)))
-        for b0 in range(0, len(todo), per_block):
-            idx = todo[b0 : b0 + per_block]
-            free[idx] = _certified_free(poly, xs[idx], ys[idx], _pieces(k))
+        free[todo] = _certified_free(poly, xs[todo], ys[todo], _pieces(k))
         todo = todo[~free[todo]]
     return free
 
 
 def _certified_free(
-    poly: _DesignPolynomials, xs: FloatArray, ys: FloatArray, lams: FloatArray
+    poly: _DesignPolynomials, xs: FloatArray, ys: FloatArray, pieces: FloatArray
 ) -> BoolArray:
     """Free on every segment: on each lambda piece the Bernstein coefficients share a sign.
 
     As the check does, ask more than no root: ``|det J~| = |R1^3 Q| / prod rho_i``
     above ``IDENTICALLY_SINGULAR`` on the whole cell. ``|Q|`` is at least the
     smallest ``|Bernstein coefficient|`` of a piece; each ``rho_i``, convex, is at
-    most its largest value at the 8 corners of cell x [0, 1].
+    most its largest value at the 8 corners of cell x [0, 1]. Cell by cell in the
+    compiled :func:`hexdesign.design.kernels.free_cells` (in numpy, the per-call
+    overhead on a few cells at a time cost more than the arithmetic).
     """
-    n_seg = len(poly.coeffs)
-    guard = poly.guard[None, :, None]
-    bern = _bernstein_3d(poly.coeffs, xs, ys, lams).reshape(len(xs), n_seg, len(lams), 64)
-    pos = np.all(bern > guard[..., None], axis=-1)
-    neg = np.all(bern < -guard[..., None], axis=-1)
-    R1 = poly.cx + poly.hx * xs  # (m, 2)
-    r1 = poly.cy + poly.hy * ys
-    straddles = (R1[:, 0] <= 0.0) & (R1[:, 1] >= 0.0)
-    cube = np.where(straddles, 0.0, np.min(np.abs(R1), axis=1)) ** 3  # min R1^3
-    qmin = np.min(np.abs(bern), axis=(-1, -2))  # (m, S)
-    lower = cube[:, None] * qmin / _largest_lengths(poly.table, R1, r1)
-    return np.asarray(np.all(np.all(pos | neg, axis=-1) & (lower > IDENTICALLY_SINGULAR), axis=-1))
+    from hexdesign.design.kernels import free_cells
+
+    table = poly.table
+    return free_cells(
+        poly.coeffs,
+        poly.guard,
+        np.ascontiguousarray(xs, float),
+        np.ascontiguousarray(ys, float),
+        pieces,
+        (poly.cx + poly.hx * xs, poly.cy + poly.hy * ys),
+        (table.base, table.platform, table.start, table.step),
+        TO_BERNSTEIN,
+        IDENTICALLY_SINGULAR,
+    )
 
 
 def _certified_singular(poly: _DesignPolynomials, xs: FloatArray, ys: FloatArray) -> BoolArray:
     """Singular throughout: at two lambdas some segment's polynomial has opposite
     certified signs over the cell, so every design has a root between them. The
-    lambdas: where the cubic at the cell centre is largest and smallest on [0, 1]."""
-    guard = poly.guard
-    xc, yc = xs.mean(axis=1), ys.mean(axis=1)
-    px = xc[:, None] ** np.arange(4)
-    py = yc[:, None] ** np.arange(4)
-    m, S = len(xs), len(poly.coeffs)
-    # Matrix products, not multi-operand einsums (see _bernstein_3d).
-    in_y = (py @ poly.coeffs.transpose(2, 0, 1, 3).reshape(4, -1)).reshape(m, S, 4, 4)
-    cubic = (px[:, None, None, :] @ in_y)[:, :, 0, :]  # (m, S, 4)
-    lams = _extreme_lambdas(cubic)  # (m, S, 2): argmax, argmin
-    lp = lams[..., None] ** np.arange(4)  # (m, S, 2, 4)
-    per_seg = lp.transpose(1, 0, 2, 3).reshape(S, 2 * m, 4)
-    at = per_seg @ poly.coeffs.reshape(S, 16, 4).transpose(0, 2, 1)  # (S, m 2, i j)
-    at = at.reshape(S, m, 2, 4, 4).transpose(1, 3, 0, 2, 4).reshape(m, 4, -1)  # (m, i, s c j)
-    mx = _axis_matrices(xs[:, 0], xs[:, 1])
-    my = _axis_matrices(ys[:, 0], ys[:, 1])
-    b2 = (mx @ at).reshape(m, 4 * S * 2, 4) @ my.transpose(0, 2, 1)  # (m, a s c, b)
-    b2 = b2.reshape(m, 4, S, 2, 4).transpose(0, 2, 3, 1, 4).reshape(m, S, 2, 16)
-    g = guard[None, :]
-    return np.asarray(
-        np.any(
-            np.all(b2[:, :, 0] > g[..., None], axis=-1)
-            & np.all(b2[:, :, 1] < -g[..., None], axis=-1),
-            axis=-1,
-        )
+    lambdas: where the cubic at the cell centre is largest and smallest on [0, 1]. Cell
+    by cell in the compiled :func:`hexdesign.design.kernels.singular_cells`."""
+    from hexdesign.design.kernels import singular_cells
+
+    return singular_cells(
+        poly.coeffs,
+        poly.guard,
+        np.ascontiguousarray(xs, float),
+        np.ascontiguousarray(ys, float),
+        TO_BERNSTEIN,
     )
-
-
-def _largest_lengths(table: SegmentTable, R1: FloatArray, r1: FloatArray) -> FloatArray:
-    """``prod_i max rho_i`` over each cell ``R1[n] x r1[n] x [0, 1]``, shape (n, S)."""
-    corners = []
-    for x in (R1[:, 0], R1[:, 1]):
-        for y in (r1[:, 0], r1[:, 1]):
-            v0 = leg_vectors(table.base, table.platform, table.start, x, y)  # (n, S, L, 3)
-            for lam in (0.0, 1.0):
-                v = v0 + lam * table.step[None, :, None, :]
-                corners.append(np.sqrt(np.sum(v * v, axis=-1)))
-    return np.asarray(np.prod(np.max(np.stack(corners), axis=0), axis=-1))
-
-
-def _extreme_lambdas(cubic: FloatArray) -> FloatArray:
-    """The lambdas in [0, 1] where each cubic is largest and smallest, shape (..., 2)."""
-    c1, c2, c3 = cubic[..., 1], cubic[..., 2], cubic[..., 3]
-    a, b = 3 * c3, 2 * c2
-    with np.errstate(divide="ignore", invalid="ignore"):
-        disc = b * b - 4 * a * c1
-        root = np.sqrt(np.where(disc >= 0, disc, np.nan))
-        quad = np.abs(a) > 1e-300
-        t1 = np.where(quad, (-b - root) / (2 * a), -c1 / b)
-        t2 = np.where(quad, (-b + root) / (2 * a), np.nan)
-    cands = np.stack(
-        [
-            np.zeros_like(c1),
-            np.ones_like(c1),
-            np.where((t1 > 0) & (t1 < 1), t1, 0.0),
-            np.where((t2 > 0) & (t2 < 1), t2, 0.0),
-        ],
-        axis=-1,
-    )
-    vals = np.sum(cubic[..., None, :] * cands[..., None] ** np.arange(4), axis=-1)
-    hi = np.take_along_axis(cands, np.argmax(vals, axis=-1)[..., None], axis=-1)
-    lo = np.take_along_axis(cands, np.argmin(vals, axis=-1)[..., None], axis=-1)
-    return np.concatenate([hi, lo], axis=-1)
 
 
 def singularity_free_region(
@@ -468,6 +419,7 @@ class FreeCertifier:
             h /= 2
         self.resolution = h
         self._poly = _design_polynomials(problem, window)
+        self._first = _first_cells(window, window.size / initial)  # every question's start
         # Each cell's class depends on the cell alone: remembered across questions,
         # keyed by (depth, column, row) on the quadtree's grid of that depth.
         self._known: dict[tuple[int, int, int], bool] = {}
@@ -482,7 +434,7 @@ class FreeCertifier:
             return True
         shapely.prepare(clip)
         poly, h = self._poly, self.window.size / self.initial
-        lo = _first_cells(self.window, h)
+        lo = self._first
         bx0, by0, bx1, by1 = clip.bounds
         depth = 0
         while len(lo):
