@@ -188,23 +188,9 @@ def turning_kinds(
         "length": [*grids["length"], *(tight_grid(problem, g, on_free) for g in grids["length"])],
         "joints": grids["joints"],
     }
-    if robot:
-        # Refined for the robot alone: the final poses within its box, the first ones
-        # elsewhere (each an outer set where it is used).
+    if robot:  # refined for the robot alone
         fine_out = _outer_kinds(problem, seen, dict.fromkeys(boxes, zone), window, eps)
-        rest = overlay.difference(shapely.box(*window), shapely.box(*zone[0]), scale=scale)
-        outer = {
-            name: replace(
-                kind,
-                legs=tuple(
-                    overlay.intersection(
-                        first_leg, overlay.union_all([fine_leg, rest], scale=scale), scale=scale
-                    )
-                    for first_leg, fine_leg in zip(kind.legs, fine_out[name].legs, strict=True)
-                ),
-            )
-            for name, kind in outer.items()
-        }
+        outer = _within_box(outer, fine_out, zone[0], window, scale)
     else:
         outer = _outer_kinds(problem, seen, boxes, window, eps)
     links = None
@@ -212,6 +198,28 @@ def turning_kinds(
         links = interference_bounds(problem, window, eps)
         inner["interference"], outer["interference"] = links.inner, links.outer
     return TurningKinds(inner, outer, tuple(grids["length"]), links)
+
+
+def _within_box(
+    first: dict[str, KindRegion],
+    fine: dict[str, KindRegion],
+    box: FloatArray,
+    window: Window,
+    scale: float,
+) -> dict[str, KindRegion]:
+    """Per kind and leg, the ``fine`` outer sets within ``box`` and the ``first`` ones
+    everywhere (each an outer set where it is used): ``first & (fine | window - box)``."""
+    rest = overlay.difference(shapely.box(*window), shapely.box(*box), scale=scale)
+    return {
+        name: replace(
+            kind,
+            legs=tuple(
+                overlay.intersection(a, overlay.union_all([b, rest], scale=scale), scale=scale)
+                for a, b in zip(kind.legs, fine[name].legs, strict=True)
+            ),
+        )
+        for name, kind in first.items()
+    }
 
 
 def _grids(problem: Problem, cells: list[Cells], zone: FloatArray) -> dict[str, list[Grid]]:
