@@ -166,9 +166,11 @@ def stages(study: Any) -> dict[str, float]:
     import cProfile
     import pstats
 
+    from hexdesign.design import kernels
     from hexdesign.studies.evaluate import evaluate_variant
     from hexdesign.studies.variants import variants
 
+    kernels.load()  # as every study chunk does
     items = list(enumerate(variants(study)))
     for index, variant in items[:2]:  # warm-up
         evaluate_variant(study, index, variant)

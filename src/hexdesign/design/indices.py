@@ -71,6 +71,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from hexdesign.design import compiled
 from hexdesign.geometry import base_directions, matrix_from_euler, platform_directions, segments
 from hexdesign.model.problem import Problem
 
@@ -545,7 +546,8 @@ def condition_classes(
     inequality and the moment block's), each compared with the threshold by a
     positive-definiteness test of ``J_L^T J_L - t^2 I`` (an ``LDL^T``
     factorisation, box by box and pose by pose in the compiled kernel of
-    :mod:`hexdesign.design.kernels`; the boxes it leaves, where a value is not
+    :mod:`hexdesign.design.kernels` once it is loaded (:mod:`hexdesign.design.compiled`:
+    studies load it); otherwise, and for the boxes it leaves, where a value is not
     finite or ``sigma_max``'s certificate fails, by the same tests vectorised
     with numpy), with
     ``sigma_max`` from a few power iterations whose upper bound is certified the
@@ -579,12 +581,21 @@ def condition_classes(
     if n == 0 or n_poses == 0:  # no pose: a condition number of 1 (condition_bounds)
         value = 1 if 1.0 <= good_at else (-1 if 1.0 >= bad_at else 0)
         return np.full(n, value if n_poses == 0 else 0, np.int8)
-    from hexdesign.design.kernels import condition_box_classes
-
     per = max(1, _CLASS_BLOCK // n_poses)  # boxes per block of the numpy path
     # The moment block's bound is asked of every box of a block of the numpy path
     # that has a box of some size (at a point, Weyl's bounds are the condition number).
     sized = np.repeat(np.add.reduceat(h.any(axis=1), np.arange(0, n, per)) > 0, per)[:n]
+    if not compiled.active():  # numpy alone (the kernels are loaded for studies)
+        return np.concatenate(
+            [
+                _condition_classes(
+                    ps, x[a : a + per], h[a : a + per], sized[a : a + per], good_at, bad_at, length
+                )
+                for a in range(0, n, per)
+            ]
+        )
+    from hexdesign.design.kernels import condition_box_classes
+
     k0, dk, ok = _moment_scale_range(x, h, length)
     reach, qn = _row_scales(ps)
     c = np.ascontiguousarray

@@ -119,10 +119,20 @@ def condition_box_classes(
     return classes, left
 
 
+#: Set by :func:`load`: the certificates then use these kernels
+#: (:func:`hexdesign.design.compiled.active`), the numpy paths before.
+LOADED = False
+
+
 def load() -> None:
-    """Load (or compile) the kernels now: about 0.5 s on the first call of a process
-    with the disk cache, 5 to 10 s without. The local pool's forkserver calls it, so that the
-    workers forked from it start with the compiled code."""
+    """Load (or compile) the kernels now, and use them from now on in this process
+    (:mod:`hexdesign.design.compiled`): about 0.5 s on the first call of a process with
+    the disk cache, 5 to 10 s without, nothing after. Every study chunk calls it, and the
+    local pool's forkserver, so that the workers forked from it start with the
+    compiled code."""
+    global LOADED
+    if LOADED:
+        return
     empty = np.empty((0, 3))
     condition_box_classes(
         empty,
@@ -153,6 +163,7 @@ def load() -> None:
     singular_cells(
         np.empty((0, 4, 4, 4)), np.empty(0), np.empty((0, 2)), np.empty((0, 2)), np.eye(4)
     )
+    LOADED = True
 
 
 @njit(cache=True, error_model="numpy")

@@ -28,15 +28,18 @@ import shapely
 from numpy.typing import NDArray
 
 from hexdesign.check.singularity import (
+    BLOCK,
     CHEB,
     CHEB01,
     IDENTICALLY_SINGULAR,
     TO_BERNSTEIN,
     SegmentTable,
     jacobian,
+    leg_vectors,
     require_six_legs,
     segment_table,
 )
+from hexdesign.design import compiled
 from hexdesign.model.problem import Problem, Window
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -183,15 +186,16 @@ def _axis_matrices(lo: FloatArray, hi: FloatArray) -> FloatArray:
 
 
 def _bernstein_3d(
-    coeffs: FloatArray, xs: FloatArray, ys: FloatArray, lams: FloatArray | None = None
+    coeffs: FloatArray, xs: FloatArray, ys: FloatArray, pieces: FloatArray | None = None
 ) -> FloatArray:
-    """Bernstein coefficients on cells ``xs[n] x ys[n] x lams[k]``, shape (n, S, K, 4, 4, 4).
+    """Bernstein coefficients on cells ``xs[n] x ys[n] x`` lambda pieces, shape (n, S, K, 4, 4, 4).
 
-    ``lams`` (K, 2) are the lambda pieces; default the whole [0, 1] (K = 1).
+    ``pieces`` (K, 4, 4) are the pieces' Bernstein matrices (:func:`_pieces`); default
+    the whole [0, 1] (K = 1).
     """
     mx = _axis_matrices(xs[:, 0], xs[:, 1])
     my = _axis_matrices(ys[:, 0], ys[:, 1])
-    ml = TO_BERNSTEIN[None] if lams is None else _axis_matrices(lams[:, 0], lams[:, 1])
+    ml = TO_BERNSTEIN[None] if pieces is None else pieces
     # One axis at a time, as matrix products (a four-operand einsum loops over all
     # nine indices; batched einsums do not reach BLAS).
     n, S, K = len(mx), len(coeffs), len(ml)
@@ -224,7 +228,14 @@ def _classify(
     poly: _DesignPolynomials, xs: FloatArray, ys: FloatArray
 ) -> tuple[BoolArray, BoolArray]:
     """Which cells are certified free (every segment), which singular (some segment)."""
-    singular = _certified_singular(poly, xs, ys)
+    if compiled.active():
+        singular = _certified_singular(poly, xs, ys)
+    else:  # in blocks (their arrays stay in cache)
+        singular = np.zeros(len(xs), bool)
+        per_block = max(1, BLOCK // (64 * len(poly.coeffs)))
+        for b0 in range(0, len(xs), per_block):
+            sl = slice(b0, b0 + per_block)
+            singular[sl] = _singular_numpy(poly, xs[sl], ys[sl])
     free = _classify_free(poly, xs, ys, skip=singular)
     return free, singular & ~free
 
@@ -241,7 +252,13 @@ def _classify_free(
     for k in LAMBDA_PIECES:
         if not len(todo):
             break
-        free[todo] = _certified_free(poly, xs[todo], ys[todo], _pieces(k))
+        if compiled.active():
+            free[todo] = _certified_free(poly, xs[todo], ys[todo], _pieces(k))
+        else:  # in blocks (their arrays stay in cache)
+            per_block = max(1, BLOCK // (64 * k * len(poly.coeffs)))
+            for b0 in range(0, len(todo), per_block):
+                idx = todo[b0 : b0 + per_block]
+                free[idx] = _free_numpy(poly, xs[idx], ys[idx], _pieces(k))
         todo = todo[~free[todo]]
     return free
 
@@ -288,6 +305,90 @@ def _certified_singular(poly: _DesignPolynomials, xs: FloatArray, ys: FloatArray
         np.ascontiguousarray(ys, float),
         TO_BERNSTEIN,
     )
+
+
+def _free_numpy(
+    poly: _DesignPolynomials, xs: FloatArray, ys: FloatArray, pieces: FloatArray
+) -> BoolArray:
+    """:func:`_certified_free` with numpy, vectorised over the cells (the same tests)."""
+    n_seg = len(poly.coeffs)
+    guard = poly.guard[None, :, None]
+    bern = _bernstein_3d(poly.coeffs, xs, ys, pieces).reshape(len(xs), n_seg, len(pieces), 64)
+    pos = np.all(bern > guard[..., None], axis=-1)
+    neg = np.all(bern < -guard[..., None], axis=-1)
+    R1 = poly.cx + poly.hx * xs  # (m, 2)
+    r1 = poly.cy + poly.hy * ys
+    straddles = (R1[:, 0] <= 0.0) & (R1[:, 1] >= 0.0)
+    cube = np.where(straddles, 0.0, np.min(np.abs(R1), axis=1)) ** 3  # min R1^3
+    qmin = np.min(np.abs(bern), axis=(-1, -2))  # (m, S)
+    lower = cube[:, None] * qmin / _largest_lengths(poly.table, R1, r1)
+    return np.asarray(np.all(np.all(pos | neg, axis=-1) & (lower > IDENTICALLY_SINGULAR), axis=-1))
+
+
+def _singular_numpy(poly: _DesignPolynomials, xs: FloatArray, ys: FloatArray) -> BoolArray:
+    """:func:`_certified_singular` with numpy, vectorised over the cells (the same tests)."""
+    guard = poly.guard
+    xc, yc = xs.mean(axis=1), ys.mean(axis=1)
+    px = xc[:, None] ** np.arange(4)
+    py = yc[:, None] ** np.arange(4)
+    m, S = len(xs), len(poly.coeffs)
+    # Matrix products, not multi-operand einsums (see _bernstein_3d).
+    in_y = (py @ poly.coeffs.transpose(2, 0, 1, 3).reshape(4, -1)).reshape(m, S, 4, 4)
+    cubic = (px[:, None, None, :] @ in_y)[:, :, 0, :]  # (m, S, 4)
+    lams = _extreme_lambdas(cubic)  # (m, S, 2): argmax, argmin
+    lp = lams[..., None] ** np.arange(4)  # (m, S, 2, 4)
+    per_seg = lp.transpose(1, 0, 2, 3).reshape(S, 2 * m, 4)
+    at = per_seg @ poly.coeffs.reshape(S, 16, 4).transpose(0, 2, 1)  # (S, m 2, i j)
+    at = at.reshape(S, m, 2, 4, 4).transpose(1, 3, 0, 2, 4).reshape(m, 4, -1)  # (m, i, s c j)
+    mx = _axis_matrices(xs[:, 0], xs[:, 1])
+    my = _axis_matrices(ys[:, 0], ys[:, 1])
+    b2 = (mx @ at).reshape(m, 4 * S * 2, 4) @ my.transpose(0, 2, 1)  # (m, a s c, b)
+    b2 = b2.reshape(m, 4, S, 2, 4).transpose(0, 2, 3, 1, 4).reshape(m, S, 2, 16)
+    g = guard[None, :]
+    return np.asarray(
+        np.any(
+            np.all(b2[:, :, 0] > g[..., None], axis=-1)
+            & np.all(b2[:, :, 1] < -g[..., None], axis=-1),
+            axis=-1,
+        )
+    )
+
+
+def _largest_lengths(table: SegmentTable, R1: FloatArray, r1: FloatArray) -> FloatArray:
+    """``prod_i max rho_i`` over each cell ``R1[n] x r1[n] x [0, 1]``, shape (n, S)."""
+    corners = []
+    for x in (R1[:, 0], R1[:, 1]):
+        for y in (r1[:, 0], r1[:, 1]):
+            v0 = leg_vectors(table.base, table.platform, table.start, x, y)  # (n, S, L, 3)
+            for lam in (0.0, 1.0):
+                v = v0 + lam * table.step[None, :, None, :]
+                corners.append(np.sqrt(np.sum(v * v, axis=-1)))
+    return np.asarray(np.prod(np.max(np.stack(corners), axis=0), axis=-1))
+
+
+def _extreme_lambdas(cubic: FloatArray) -> FloatArray:
+    """The lambdas in [0, 1] where each cubic is largest and smallest, shape (..., 2)."""
+    c1, c2, c3 = cubic[..., 1], cubic[..., 2], cubic[..., 3]
+    a, b = 3 * c3, 2 * c2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = b * b - 4 * a * c1
+        root = np.sqrt(np.where(disc >= 0, disc, np.nan))
+        quad = np.abs(a) > 1e-300
+        t1 = np.where(quad, (-b - root) / (2 * a), -c1 / b)
+        t2 = np.where(quad, (-b + root) / (2 * a), np.nan)
+    cands = np.stack(
+        [
+            np.zeros_like(c1),
+            np.ones_like(c1),
+            np.where((t1 > 0) & (t1 < 1), t1, 0.0),
+            np.where((t2 > 0) & (t2 < 1), t2, 0.0),
+        ],
+        axis=-1,
+    )
+    vals = np.sum(cubic[..., None, :] * cands[..., None] ** np.arange(4), axis=-1)
+    hi = np.take_along_axis(cands, np.argmax(vals, axis=-1)[..., None], axis=-1)
+    lo = np.take_along_axis(cands, np.argmin(vals, axis=-1)[..., None], axis=-1)
+    return np.concatenate([hi, lo], axis=-1)
 
 
 def singularity_free_region(

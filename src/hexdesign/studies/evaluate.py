@@ -157,7 +157,13 @@ def _evaluate(study: Study, variant: Mapping[str, Any], row: dict[str, Any], act
 def evaluate_chunk(
     study: Study, chunk: Iterable[tuple[int, Mapping[str, Any]]]
 ) -> list[dict[str, Any]]:
-    """The rows of a chunk of ``(index, variant)`` pairs, in order (one task of an executor)."""
+    """The rows of a chunk of ``(index, variant)`` pairs, in order (one task of an executor).
+
+    The design's compiled kernels are loaded first (once a process: about 0.8 s, paid
+    back within some 80 variants; :mod:`hexdesign.design.compiled`)."""
+    from hexdesign.design import kernels
+
+    kernels.load()
     return [evaluate_variant(study, index, variant) for index, variant in chunk]
 
 

@@ -87,6 +87,9 @@ class _Objective:
         return out
 
     def __call__(self, x: Iterable[float]) -> float:
+        from hexdesign.design import kernels
+
+        kernels.load()  # many variants: the compiled certificates (once a process)
         row = evaluate_variant(self.study, -1, self.variant(x))
         return objective_value(self.study, row, self.min_tolerance)
 
