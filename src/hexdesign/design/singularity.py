@@ -272,8 +272,8 @@ def _certified_free(
     above ``IDENTICALLY_SINGULAR`` on the whole cell. ``|Q|`` is at least the
     smallest ``|Bernstein coefficient|`` of a piece; each ``rho_i``, convex, is at
     most its largest value at the 8 corners of cell x [0, 1]. Cell by cell in the
-    compiled :func:`hexdesign.design.kernels.free_cells` (in numpy, the per-call
-    overhead on a few cells at a time cost more than the arithmetic).
+    compiled :func:`hexdesign.design.kernels.free_cells`, once loaded
+    (:mod:`hexdesign.design.compiled`; :func:`_free_numpy` otherwise, in blocks of cells).
     """
     from hexdesign.design.kernels import free_cells
 
@@ -295,7 +295,8 @@ def _certified_singular(poly: _DesignPolynomials, xs: FloatArray, ys: FloatArray
     """Singular throughout: at two lambdas some segment's polynomial has opposite
     certified signs over the cell, so every design has a root between them. The
     lambdas: where the cubic at the cell centre is largest and smallest on [0, 1]. Cell
-    by cell in the compiled :func:`hexdesign.design.kernels.singular_cells`."""
+    by cell in the compiled :func:`hexdesign.design.kernels.singular_cells`, once
+    loaded (:func:`_singular_numpy` otherwise)."""
     from hexdesign.design.kernels import singular_cells
 
     return singular_cells(
