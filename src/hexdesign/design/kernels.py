@@ -68,6 +68,19 @@ def _square(m: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover
             out[j, i] = s
 
 
+@njit(cache=True, error_model="numpy")
+def _gram(a: np.ndarray, n_rows: int, k: int, out: np.ndarray) -> None:  # pragma: no cover
+    """``out[:k, :k] = a[:n_rows, :k]^T a[:n_rows, :k]`` (the lower triangle computed,
+    mirrored; each entry summed over the rows in order)."""
+    for i in range(k):
+        for j in range(i + 1):
+            s = 0.0
+            for r in range(n_rows):
+                s += a[r, i] * a[r, j]
+            out[i, j] = s
+            out[j, i] = s
+
+
 def condition_box_classes(
     centre: FloatArray,
     platform: FloatArray,
@@ -208,13 +221,7 @@ def _box_classes(
                 left[b] = True
                 break
             delta = math.sqrt(total)
-            for i in range(6):
-                for j in range(i + 1):
-                    s = 0.0
-                    for r in range(n_legs):
-                        s += jac[r, i] * jac[r, j]
-                    gram[i, j] = s
-                    gram[j, i] = s
+            _gram(jac, n_legs, 6, gram)
             low = _top_candidate(gram, work, v, w)
             candidate = low * (1.0 + 1e-2)
             top_hi = candidate * (1.0 + 1e-12)
@@ -389,14 +396,9 @@ def _moment_bad(
     for i in range(n_legs):
         d_m += (qn[i] * du[i]) * (qn[i] * du[i])
     t = top / (kbig * bad_at) - math.sqrt(d_m)
+    _gram(mom, n_legs, 3, mgram)
     trace = 0.0
     for i in range(3):
-        for c in range(i + 1):
-            s = 0.0
-            for r in range(n_legs):
-                s += mom[r, i] * mom[r, c]
-            mgram[i, c] = s
-            mgram[c, i] = s
         trace += mgram[i, i]
     if not (math.isfinite(t) and math.isfinite(trace) and t > 0.0):
         return False
