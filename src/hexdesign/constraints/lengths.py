@@ -255,7 +255,15 @@ def compute(ctx: Context, *, exempt: Sequence[shapely.Geometry] | None = None) -
     inter = intersect_groups(
         maxsets, np.repeat(np.arange(n_legs), n_pts), n_legs, ctx.window, ctx.eps, ctx.allowed_bound
     )
-    boxes = np.array([g.bounds if not g.is_empty else (np.inf,) * 4 for g in inter])
+    # Where exempt, no piece removes anything: only the pieces meeting the rest count,
+    # and only their parts within its bounds (each leg's pieces are drawn there).
+    meets = np.full(n_legs, EMPTY, dtype=object)
+    for i in range(n_legs):
+        if exempt is not None and not exempt[i].is_empty and not inter[i].is_empty:
+            meets[i] = polygonal(shapely.difference(inter[i], exempt[i]))
+        else:
+            meets[i] = inter[i]
+    boxes = np.array([g.bounds if not g.is_empty else (np.inf,) * 4 for g in meets])
     pieces = _minimal_pieces(ctx, rho_min, boxes, rows)
     legs = np.full(n_legs, EMPTY, dtype=object)
     for i in range(n_legs):
@@ -263,12 +271,10 @@ def compute(ctx: Context, *, exempt: Sequence[shapely.Geometry] | None = None) -
             continue
         region = inter[i]
         row = pieces[i]
-        if len(row):
+        if len(row) and not meets[i].is_empty:
             free = exempt is not None and not exempt[i].is_empty
-            # Where exempt, no piece removes anything: only those meeting the rest count.
-            meets = shapely.difference(region, exempt[i]) if free else region  # type: ignore[index]
-            shapely.prepare(meets)
-            hits = row[shapely.intersects(meets, row)]
+            shapely.prepare(meets[i])
+            hits = row[shapely.intersects(meets[i], row)]
             if len(hits):
                 forbidden = shapely.union_all(hits)
                 if free:
@@ -289,7 +295,8 @@ def _minimal_pieces(
     ends = _end_sets(geo, ctx.problem, ctx)[1]
     end_leg = np.repeat(np.arange(n_legs), n_pts)
     keep = ends.meets_boxes(boxes[end_leg])
-    polys = [ends.take(keep).polygons(ctx.window, ctx.eps, bound)]
+    windows = _leg_windows(boxes, ctx.window, ctx.eps)
+    polys = [_drawn(ends.take(np.flatnonzero(keep)), end_leg[keep], windows, ctx.eps, bound)]
     owner = [end_leg[keep]]
     traj = [np.tile(geo.point_traj[rows], n_legs)[keep]]
     if n_seg:
@@ -297,8 +304,12 @@ def _minimal_pieces(
         seg_leg = rows_kept // n_seg
         keep = G.meets_boxes(boxes[seg_leg]) & G.meets_strips(S)
         idx = np.flatnonzero(keep)
-        g = G.take(idx).polygons(ctx.window, ctx.eps, bound)
-        s = strip_polygons(Strips(S.u[idx], S.lo[idx], S.hi[idx]), ctx.window)
+        g = _drawn(G.take(idx), seg_leg[idx], windows, ctx.eps, bound)
+        s = np.full(len(idx), EMPTY, dtype=object)
+        for i, win in enumerate(windows):
+            on = np.flatnonzero(seg_leg[idx] == i)
+            if len(on) and win is not None:
+                s[on] = strip_polygons(Strips(S.u[idx[on]], S.lo[idx[on]], S.hi[idx[on]]), win)
         live = ~(shapely.is_empty(g) | shapely.is_empty(s))
         gs = np.full(len(g), EMPTY, dtype=object)
         gs[live] = shapely.intersection(g[live], s[live])
@@ -312,6 +323,37 @@ def _minimal_pieces(
         groups = geo.convex_groups[np.concatenate(traj)]
         return [_convex_hulls(allp[m], groups[m]) for m in (own == i for i in range(n_legs))]
     return [allp[(own == i) & nonempty] for i in range(n_legs)]
+
+
+def _leg_windows(
+    boxes: NDArray[np.float64], window: tuple[float, float, float, float], eps: float
+) -> list[tuple[float, float, float, float] | None]:
+    """Per leg, where its minimal pieces are drawn: its box grown by ``eps``, within
+    ``window`` (None when nothing of it is left). Only the pieces' parts within the
+    box can remove anything, and a piece drawn in a smaller window has fewer vertices."""
+    out: list[tuple[float, float, float, float] | None] = []
+    for b in boxes:
+        lo = np.maximum(b[:2] - eps, window[:2])
+        hi = np.minimum(b[2:] + eps, window[2:])
+        ok = bool(np.all(np.isfinite(b)) and np.all(hi > lo))
+        out.append((float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])) if ok else None)
+    return out
+
+
+def _drawn(
+    sets: QuadraticSets,
+    leg: NDArray[np.intp],
+    windows: list[tuple[float, float, float, float] | None],
+    eps: float,
+    bound: Bound,
+) -> NDArray[np.object_]:
+    """The polygons of ``sets``, each drawn within its leg's window (empty without one)."""
+    out = np.full(len(sets), EMPTY, dtype=object)
+    for i, win in enumerate(windows):
+        on = np.flatnonzero(leg == i)
+        if len(on) and win is not None:
+            out[on] = sets.take(on).polygons(win, eps, bound)
+    return out
 
 
 def _convex_hulls(pieces: NDArray[np.object_], groups: NDArray[np.intp]) -> NDArray[np.object_]:
