@@ -362,6 +362,7 @@ def _cached_turning(
     width for the whole robot and for each leg.
     """
     from hexdesign.motions import band_width, constant_part, turning_kinds
+    from hexdesign.sets.threads import thread_map
 
     scale = overlay.scale_of(window)
     turning = turning_kinds(problem, window, eps)
@@ -381,7 +382,8 @@ def _cached_turning(
     legs_out = _leg_sets(by_bound["outer"], len(problem.legs), scale)
     legs_in.append(overlay.intersection_all(legs_in, scale=scale))
     legs_out.append(overlay.intersection_all(legs_out, scale=scale))
-    gaps = [band_width(a, b, scale=scale) for a, b in zip(legs_out, legs_in, strict=True)]
+    pairs = list(zip(legs_out, legs_in, strict=True))
+    gaps = thread_map(lambda ab: band_width(ab[0], ab[1], scale=scale), pairs)
     return turning, by_bound, gaps[-1], tuple(gaps[:-1])
 
 

@@ -23,6 +23,7 @@ from hexdesign.geometry import base_directions, platform_directions
 from hexdesign.model.problem import Problem
 from hexdesign.motions.minimal import tight_poses
 from hexdesign.motions.poses import Grid
+from hexdesign.sets.threads import thread_map
 
 __all__ = [
     "KAPPA",
@@ -106,11 +107,12 @@ def binding_cells(
     units = table.base_vectors(rot)  # (ns, q, 3)
     T = g.corners
     lo, hi = g.box
-    for i, leg in enumerate(problem.legs):
+
+    def held_by(i: int) -> FloatArray:  # per row, how far its leaf holds leg i back
+        leg, acc = problem.legs[i], np.zeros(len(rows))
         X = boundary_vertices(legs[i])
         if not len(X):
-            out[rows] = np.maximum(out[rows], top[rows])
-            continue
+            return np.asarray(top[rows], float)
         held_min = np.ones(len(X), bool)
         if exempt is not None and not exempt[i].is_empty:
             # The rotation-free set holds the boundary there; it is exact (so no cell
@@ -167,7 +169,10 @@ def binding_cells(
             least, slope = node_least[pick], node_slope[pick]
             binds = (margin > floor) & (least <= (1.0 + KAPPA) * margin)
             held = np.where(binds, margin / np.maximum(slope, MIN_SLOPE), 0.0)
-            out[rows] = np.maximum(out[rows], held)
+            acc = np.maximum(acc, held)
+        return acc
+
+    out[rows] = np.maximum.reduce([out[rows], *thread_map(held_by, range(len(problem.legs)))])
     return out
 
 

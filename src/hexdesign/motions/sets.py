@@ -38,10 +38,12 @@ from hexdesign.constraints import lengths as length_kind
 from hexdesign.constraints.joints import limit_table
 from hexdesign.geometry import StackedGeometry, base_directions, platform_directions
 from hexdesign.model.problem import Leg, Problem, Trajectory
+from hexdesign.model.validation import trusted
 from hexdesign.motions.poses import SPAN, Grid
 from hexdesign.sets import overlay
 from hexdesign.sets.conics import ConeSections, cone_sections
 from hexdesign.sets.planar import EMPTY, Bound, Strips, polygonal, strip_polygons
+from hexdesign.sets.threads import thread_map
 
 __all__ = ["CHUNK", "joint_region", "length_region", "pose_geometry"]
 
@@ -107,8 +109,9 @@ def pose_geometry(problem: Problem, grids: list[Grid]) -> tuple[StackedGeometry,
 
 def _synthetic(problem: Problem, legs: tuple[Leg, ...], names: list[str]) -> Problem:
     """A problem that carries the legs' limits and the poses' names (for messages)."""
-    trajectories = tuple(Trajectory(((0.0, 0.0, 0.0),), name=name) for name in names)
-    return replace(problem, legs=legs, trajectories=trajectories, workspaces=())
+    with trusted():  # the legs' limits come checked, the names are ours
+        trajectories = tuple(Trajectory(((0.0, 0.0, 0.0),), name=name) for name in names)
+        return replace(problem, legs=legs, trajectories=trajectories, workspaces=())
 
 
 def length_region(
@@ -123,80 +126,98 @@ def length_region(
 ) -> KindRegion:
     """The leg-length sets of every leg over the grids' motions (``bound`` inner or outer).
 
-    Plain is the outer set (exact at the nodes). ``exempt`` (inner only), per leg:
-    designs that keep their minimal length at every pose of every motion
+    Plain is the outer set (exact at the nodes). ``exempt``, per leg: designs that
+    keep their minimal length at every pose of every motion
     (:func:`hexdesign.motions.minimal.rotation_free_sets`); no minimal set is
-    subtracted there. ``cache`` (inner only): a dict kept between calls (the rounds of
+    subtracted there (and only the pieces that meet the rest are drawn, within its
+    bounds). For the outer sets this changes nothing but the work: their pieces lie
+    in the exact forbidden sets, which miss those designs. ``cache`` (inner only): a dict kept between calls (the rounds of
     a refinement) holding each chunk's sets, keyed by what they depend on: a chunk
     of nodes the last round left unchanged is not drawn again.
     """
-    if bound != "inner":
-        exempt = None
     n_legs = len(problem.legs)
-    rho_min = np.array([leg.rho_min for leg in problem.legs], float)
-    rho_max = np.array([leg.rho_max for leg in problem.legs], float)
-    legs_out = [EMPTY] * n_legs
+    scale = overlay.scale_of(window)
+    parts = _uniform_parts(grids, bound)
+    keys = [
+        _chunk_key(g, window, eps, exempt) if cache is not None and bound == "inner" else None
+        for g in parts
+    ]
+    todo = [k for k, key in enumerate(keys) if key is None or key not in cache]  # type: ignore[operator]
+    fresh = thread_map(
+        lambda k: _chunk_sets(problem, parts[k], window, eps, bound, exempt),
+        todo,
+        cost=[len(parts[k].rotations) for k in todo],
+    )
+    drawn = dict(zip(todo, fresh, strict=True))
     results: list[list[shapely.Geometry]] = [[] for _ in range(n_legs)]
     why = [""] * n_legs
-    scale = overlay.scale_of(window)
-    for g in _uniform_parts(grids, bound):
-        key = _chunk_key(g, window, eps, exempt) if cache is not None and bound == "inner" else None
-        if key is not None and key in cache:  # type: ignore[operator]
-            sets, reasons = cache[key]  # type: ignore[index]
-            for i in range(n_legs):
-                results[i].append(sets[i])
-                why[i] = why[i] or reasons[i]
-            continue
-        before = [len(r) for r in results]
-        why_before = list(why)
-        if bound == "inner":
-            top = rho_max - g.e_base[0]
-            low = np.sqrt(rho_min**2 + g.e_min[0])
-        else:
-            top, low = rho_max, rho_min
-        dead = ~(top > low)
-        legs = tuple(
-            replace(leg, rho_min=float(lo), rho_max=float(hi))
-            if not d
-            else replace(leg, rho_min=0.0, rho_max=1.0)
-            for leg, lo, hi, d in zip(problem.legs, low, top, dead, strict=True)
-        )
-        geo, names = pose_geometry(problem, [g])
-        syn = _synthetic(problem, legs, names)
-        region = length_kind.compute(Context(syn, geo, window, eps, bound), exempt=exempt)
-        boxes = np.array(
-            [g_.bounds if not g_.is_empty else (np.inf,) * 4 for g_ in region.legs], float
-        )
-        slabs = _slabs(problem, g, low, window, boxes)
+    for k, key in enumerate(keys):
+        sets, reasons = drawn[k] if k in drawn else cache[key]  # type: ignore[index]
+        if key is not None and k in drawn:
+            cache[key] = drawn[k]  # type: ignore[index]
         for i in range(n_legs):
-            geom = EMPTY if dead[i] else region.legs[i]
-            if dead[i]:
-                why[i] = why[i] or (
-                    f"leg {i + 1}: the margins of {g.motion.label} leave no length range"
-                    " (rho_max - margin <= rho_min + margin); refine"
-                )
-            elif geom.is_empty:
-                why[i] = why[i] or region.why_empty[i]
-            if not geom.is_empty and len(slabs[i]):
-                hits = slabs[i][shapely.intersects(geom, slabs[i])]
-                if len(hits):
-                    forbidden = overlay.union_all(hits, scale=scale)
-                    if exempt is not None and not exempt[i].is_empty:
-                        forbidden = overlay.difference(forbidden, exempt[i], scale=scale)
-                    geom = overlay.difference(geom, forbidden, scale=scale)
-            results[i].append(geom)
-        if key is not None:
-            cache[key] = (  # type: ignore[index]
-                [results[i][before[i]] for i in range(n_legs)],
-                [why[i] if not why_before[i] else "" for i in range(n_legs)],
-            )
+            results[i].append(sets[i])
+            why[i] = why[i] or reasons[i]
+    legs_out = thread_map(lambda r: overlay.intersection_all(r, scale=scale), results)
     for i in range(n_legs):
-        legs_out[i] = overlay.intersection_all(results[i], scale=scale)
         if legs_out[i].is_empty and not why[i]:
             why[i] = (
                 f"leg {i + 1}: no design keeps its length within limits over every turning motion"
             )
     return KindRegion("length", tuple(legs_out), tuple(why), window, "allowed")
+
+
+def _chunk_sets(
+    problem: Problem,
+    g: Grid,
+    window: Window,
+    eps: float,
+    bound: Bound,
+    exempt: list[shapely.Geometry] | None,
+) -> tuple[list[shapely.Geometry], list[str]]:
+    """One chunk's length set of every leg, and why each is empty ("" when it is not)."""
+    n_legs = len(problem.legs)
+    rho_min = np.array([leg.rho_min for leg in problem.legs], float)
+    rho_max = np.array([leg.rho_max for leg in problem.legs], float)
+    scale = overlay.scale_of(window)
+    if bound == "inner":
+        top = rho_max - g.e_base[0]
+        low = np.sqrt(rho_min**2 + g.e_min[0])
+    else:
+        top, low = rho_max, rho_min
+    dead = ~(top > low)
+    legs = tuple(
+        replace(leg, rho_min=float(lo), rho_max=float(hi))
+        if not d
+        else replace(leg, rho_min=0.0, rho_max=1.0)
+        for leg, lo, hi, d in zip(problem.legs, low, top, dead, strict=True)
+    )
+    geo, names = pose_geometry(problem, [g])
+    syn = _synthetic(problem, legs, names)
+    region = length_kind.compute(Context(syn, geo, window, eps, bound), exempt=exempt)
+    boxes = np.array([g_.bounds if not g_.is_empty else (np.inf,) * 4 for g_ in region.legs], float)
+    slabs = _slabs(problem, g, low, window, boxes)
+    sets, why = [], []
+    for i in range(n_legs):
+        geom = EMPTY if dead[i] else region.legs[i]
+        reason = ""
+        if dead[i]:
+            reason = (
+                f"leg {i + 1}: the margins of {g.motion.label} leave no length range"
+                " (rho_max - margin <= rho_min + margin); refine"
+            )
+        elif geom.is_empty:
+            reason = region.why_empty[i]
+        if not geom.is_empty and len(slabs[i]):
+            hits = slabs[i][shapely.intersects(geom, slabs[i])]
+            if len(hits):
+                forbidden = overlay.union_all(hits, scale=scale)
+                if exempt is not None and not exempt[i].is_empty:
+                    forbidden = overlay.difference(forbidden, exempt[i], scale=scale)
+                geom = overlay.difference(geom, forbidden, scale=scale)
+        sets.append(geom)
+        why.append(reason)
+    return sets, why
 
 
 def _uniform_parts(grids: list[Grid], bound: Bound) -> list[Grid]:
@@ -329,8 +350,8 @@ def joint_region(
             shift = margin[:, q] / np.sin(np.radians(table.half_angle[q]))
             half = np.full(n_pts, table.half_angle[q])
             cone_parts[i].append((unit[:, q], half, C - shift[:, None] * unit[:, q], M[:, q]))
-    legs, why = [], []
-    for i in range(n_legs):
+
+    def cut(i: int) -> tuple[shapely.Geometry, str]:
         faces = np.concatenate(lines[i]) if lines[i] else np.zeros((0, 3))
         parts = cone_parts[i]
         cones = cone_sections(
@@ -340,14 +361,25 @@ def joint_region(
             np.concatenate([p[3] for p in parts]) if parts else np.zeros((0, 3, 2)),
         )
         geom = _convex_cut(faces, cones, window, eps, bound)
-        legs.append(geom)
         has = bool(len(faces) or len(cones))
-        why.append(
+        why = (
             f"leg {i + 1}: no design keeps its joints within their limits over every turning motion"
             if has and geom.is_empty
             else ""
         )
-    return KindRegion("joints", tuple(legs), tuple(why), window, "allowed")
+        return geom, why
+
+    done = thread_map(
+        cut,
+        range(n_legs),
+        cost=[
+            sum(len(x) for x in lines[i]) + sum(len(c[0]) for c in cone_parts[i])
+            for i in range(n_legs)
+        ],
+    )
+    return KindRegion(
+        "joints", tuple(d[0] for d in done), tuple(d[1] for d in done), window, "allowed"
+    )
 
 
 def _convex_cut(

@@ -6,7 +6,8 @@
 * :mod:`~hexdesign.sets.arcs`: intersections of ellipses from their exact arcs;
 * :mod:`~hexdesign.sets.conics`: conic sections of joint cones;
 * :mod:`~hexdesign.sets.overlay`: robust GEOS overlays (snap rounding, retries);
-* :mod:`~hexdesign.sets.linalg`: small blocked matrix products.
+* :mod:`~hexdesign.sets.linalg`: small blocked matrix products;
+* :mod:`~hexdesign.sets.threads`: independent chunks of work drawn on several threads.
 
 Imports only :mod:`hexdesign.model`.
 """

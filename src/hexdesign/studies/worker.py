@@ -4,14 +4,15 @@ The local pool's forkserver preloads this module, so that every worker forked
 from it starts with the engine imported (and a second pool in the same process
 starts at once). The thread variables are set, unless the user set them, before
 numpy is first imported; hexdesign's own products already keep to one thread,
-this covers the rest of numpy and scipy.
+this covers the rest of numpy and scipy, and hexdesign's own threads
+(``HEXDESIGN_THREADS``, :mod:`hexdesign.sets.threads`: the workers already fill the cores).
 """
 
 from __future__ import annotations
 
 import os
 
-for _name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+for _name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "HEXDESIGN_THREADS"):
     os.environ.setdefault(_name, "1")
 
 import hexdesign  # noqa: E402
