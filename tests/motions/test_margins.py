@@ -220,6 +220,17 @@ def test_refinement_reduces_the_gap_within_the_budget() -> None:
     assert full_legs <= 12 * tol < coarse_legs
 
 
+def test_the_budget_counts_the_corners_a_split_adds() -> None:
+    """Neighbouring cells share the corners their splits add: counted exactly, a budget
+    that stops the refinement is used to within one split (at most 3^3 - 2^3 = 19 new
+    corners), never passed."""
+    problem = joints_problem()
+    for budget in (60, 150):
+        kinds = _gap(problem, 1e-4, max_nodes=budget)[-1]
+        limit = budget * len(kinds.grids)
+        assert limit - 19 < kinds.nodes <= limit
+
+
 def test_refined_inner_stays_inside_the_outer_of_more_poses() -> None:
     """The refined inner sets hold no design that a dense uniform grid's outer sets refuse."""
     import shapely
@@ -273,3 +284,20 @@ def test_chunks_kept_between_rounds_are_the_sets_drawn_afresh(monkeypatch) -> No
     for a, b in zip(kept.inner["length"].legs, fresh.inner["length"].legs, strict=True):
         assert not a.is_empty
         assert shapely.equals_exact(shapely.normalize(a), shapely.normalize(b), 0.0)
+
+
+def test_threads_change_nothing(monkeypatch) -> None:
+    """The kinds' regions drawn on one thread and on several are the same polygons."""
+    from hexdesign.sets import threads
+
+    problem = joints_problem()
+    monkeypatch.setenv(threads.ENV, "1")
+    one = _gap(problem, 1e-3, max_nodes=120)[-1]
+    monkeypatch.setenv(threads.ENV, "3")
+    many = _gap(problem, 1e-3, max_nodes=120)[-1]
+    assert one.nodes == many.nodes
+    for bound in ("inner", "outer"):
+        for name, kind in getattr(one, bound).items():
+            for a, b in zip(kind.legs, getattr(many, bound)[name].legs, strict=True):
+                assert not a.is_empty
+                assert a.equals_exact(b, 0.0)

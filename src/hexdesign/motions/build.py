@@ -15,7 +15,16 @@ from hexdesign.geometry import StackedGeometry
 from hexdesign.model.problem import Problem
 from hexdesign.motions.interference import InterferenceBounds, interference_bounds
 from hexdesign.motions.minimal import rotation_free_sets, tight_grid, tight_poses
-from hexdesign.motions.poses import Cells, Grid, Motion, grid, refined_grid, turning_motions
+from hexdesign.motions.poses import (
+    DEPTH,
+    SPAN,
+    Cells,
+    Grid,
+    Motion,
+    grid,
+    refined_grid,
+    turning_motions,
+)
 from hexdesign.motions.refine import binding_cells, boundary_vertices
 from hexdesign.motions.sets import joint_region, length_region, pose_geometry
 from hexdesign.sets import overlay
@@ -160,14 +169,15 @@ def turning_kinds(
         budget = (MAX_NODES if max_nodes is None else max_nodes) * len(cells)
         room = budget - sum(len(g.rotations) for g in grids["length"])
         kept = _within(cells, marks, target, room)
-        if not any(m.any() for m in kept):
+        n_kept = sum(int(m.sum()) for m in kept)
+        if not n_kept:
             if robot and room > 0:  # the robot's region is done: each leg's now
                 robot, zone = False, leg_box
                 grids = _grids(problem, cells, zone)
                 continue
             break
         # The budget cut the marks: this split is the last one.
-        last = sum(int(m.sum()) for m in kept) < wanted
+        last = n_kept < wanted
         cells = [c.split(m) for c, m in zip(cells, kept, strict=True)]
         grids = _grids(problem, cells, zone)
         fine = _clipped(
@@ -189,10 +199,10 @@ def turning_kinds(
         "joints": grids["joints"],
     }
     if robot:  # refined for the robot alone
-        fine_out = _outer_kinds(problem, seen, dict.fromkeys(boxes, zone), window, eps)
+        fine_out = _outer_kinds(problem, seen, dict.fromkeys(boxes, zone), window, eps, free)
         outer = _within_box(outer, fine_out, zone[0], window, scale)
     else:
-        outer = _outer_kinds(problem, seen, boxes, window, eps)
+        outer = _outer_kinds(problem, seen, boxes, window, eps, free)
     links = None
     if problem.interference is not None:  # its own node poses and margin
         links = interference_bounds(problem, window, eps)
@@ -275,6 +285,7 @@ def _outer_kinds(
     boxes: dict[str, FloatArray],
     window: Window,
     eps: float,
+    free: list[shapely.Geometry],
 ) -> dict[str, KindRegion]:
     """The kinds' outer sets at the final sample poses, each drawn within its legs' boxes.
 
@@ -283,10 +294,14 @@ def _outer_kinds(
     lies outside their hull, and the sets there are smaller (less to cut).
     """
     out = {}
-    for name, make in (("length", length_region), ("joints", joint_region)):
-        if name in boxes:
-            kind = make(problem, grids[name], _hull(boxes[name], window), eps, "outer")
-            out[name] = replace(kind, window=window)
+    if "length" in boxes:  # the minimal length holds on the rotation-free sets: less to draw
+        kind = length_region(
+            problem, grids["length"], _hull(boxes["length"], window), eps, "outer", exempt=free
+        )
+        out["length"] = replace(kind, window=window)
+    if "joints" in boxes:
+        kind = joint_region(problem, grids["joints"], _hull(boxes["joints"], window), eps, "outer")
+        out["joints"] = replace(kind, window=window)
     return out
 
 
@@ -349,21 +364,52 @@ def _within(
     cells: list[Cells], held: list[FloatArray], target: float, room: int
 ) -> list[NDArray[np.bool_]]:
     """The leaves held back by more than ``target``, the most first, adding at most
-    ``room`` new corners (a split adds at most ``3^d - 2^d``, ``d`` parameters of
-    positive width)."""
+    ``room`` new corners (counted exactly: neighbours share the corners they add)."""
     rows = [
         (-float(h[j]), k, int(j)) for k, h in enumerate(held) for j in np.flatnonzero(h > target)
     ]
     rows.sort()
     out = [np.zeros(len(h), bool) for h in held]
-    for _, k, j in rows:
-        d = int(cells[k].active.sum())
-        cost = 3**d - 2**d
-        if cost > room:
-            break
-        room -= cost
-        out[k][j] = True
-    return out
+
+    def marks(n: int) -> list[NDArray[np.bool_]]:
+        chosen = [np.zeros(len(h), bool) for h in held]
+        for _, k, j in rows[:n]:
+            chosen[k][j] = True
+        return chosen
+
+    def cost(n: int) -> int:
+        return sum(_new_corners(c, m) for c, m in zip(cells, marks(n), strict=True))
+
+    if room <= 0 or not rows:
+        return out
+    if cost(len(rows)) <= room:
+        return marks(len(rows))
+    lo, hi = 0, len(rows)  # the most leaves that fit: cost(lo) <= room < cost(hi)
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if cost(mid) <= room:
+            lo = mid
+        else:
+            hi = mid
+    return marks(lo)
+
+
+def _new_corners(cells: Cells, mask: NDArray[np.bool_]) -> int:
+    """How many corners splitting the leaves of ``mask`` adds to those of ``cells``."""
+    mask = mask & (cells.level < DEPTH)
+    if not mask.any():
+        return 0
+    act = cells.active
+    half = cells.size()[mask] // 2
+    axes = [np.arange(3) if a else np.array([0]) for a in act]
+    steps = np.stack([m.reshape(-1) for m in np.meshgrid(*axes, indexing="ij")], axis=-1)
+    kids = cells.lo[mask][:, None, :] + half[:, None, None] * steps[None]
+    now = cells.corners()
+    unit = int(half.min())  # every corner is a multiple of the finest half side
+    dims = tuple(int(max(b, 1)) * (int(SPAN) // unit) + 1 for b in cells.base)
+    key_new = np.unique(np.ravel_multi_index(tuple((kids // unit).reshape(-1, len(dims)).T), dims))
+    key_now = np.ravel_multi_index(tuple((now // unit).reshape(-1, len(dims)).T), dims)
+    return int(np.count_nonzero(~np.isin(key_new, key_now)))
 
 
 def band_width(outer: shapely.Geometry, inner: shapely.Geometry, *, scale: float) -> float:
