@@ -10,14 +10,16 @@ about all three axes (pivot: the driver's head, 1 m above the platform) with
   relative to the window, with the legs' widest band, ``Regions.leg_gaps``), with the
   default node budget ``hexdesign.motions.MAX_NODES``.
 * **the (time, gap) curve**: the same at other node budgets (``--budgets``, at
-  ``--tolerance``; ``--curve-only`` stops after it) (CPU seconds: other
-  work on the machine does not count; the sample rotations reached; the gap and the
-  error bound), for the refinement's cost of precision.
+  ``--tolerance``; ``--curve-only`` stops after it) (wall and CPU seconds of one
+  run; the sample rotations reached; the gap and the error bound), for the
+  refinement's cost of precision.
 * **the target**: the issue asks for an *error bound* of 1e-4 of the window, and
   ``Regions.error_bound = eps + gap + snap terms`` with ``eps = tolerance * size``:
   at ``tolerance=1e-4`` it cannot be under 1e-4 whatever the gap, so the target is
   measured at the default tolerance (``1e-5``: the polygons then leave a band of up to
-  ``2.5e-5``), at the default budget and at 4000 rotations.
+  ``2.5e-5``), at the default budget and at 4000 rotations: the median wall time of 3
+  runs (the time a user waits; the threads of ``HEXDESIGN_THREADS``, by default the
+  cores, :mod:`hexdesign.sets.threads`) against 2 s, and their CPU time.
 * **check**: ``check_design`` of one design of the inner region (median of runs).
 * **sampled brute force of equal guarantee**: a sampled check certifies a margin
   only through a Lipschitz bound: poses spaced ``delta`` apart leave
@@ -73,17 +75,22 @@ def _pose_cost(problem, n: int = 200_000) -> float:
     return _median_time(run, 3) / n
 
 
-def _region(problem, tolerance: float):
-    """The inner region from scratch: (regions, CPU seconds, sample rotations reached)."""
+def _region(problem, tolerance: float, repeats: int = 1):
+    """The inner region from scratch: (regions, wall seconds, CPU seconds, sample
+    rotations reached), the times the medians of ``repeats`` runs."""
     import hexdesign
     from hexdesign.regions import _cached_turning
 
-    _cached_turning.cache_clear()
-    c = time.process_time()
-    r = hexdesign.allowable_region(problem, tolerance=tolerance, bound="inner")
-    cpu = time.process_time() - c
+    walls, cpus = [], []
+    for _ in range(repeats):
+        _cached_turning.cache_clear()
+        t = time.perf_counter()
+        c = time.process_time()
+        r = hexdesign.allowable_region(problem, tolerance=tolerance, bound="inner")
+        cpus.append(time.process_time() - c)
+        walls.append(time.perf_counter() - t)
     turning = _cached_turning(problem, r.window.bounds, tolerance * r.window.size)[0]
-    return r, cpu, turning.nodes
+    return r, statistics.median(walls), statistics.median(cpus), turning.nodes
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -121,9 +128,9 @@ def main(argv: list[str] | None = None) -> None:
     print(f"curve at tolerance {args.tolerance:g}:")
     for nodes in args.budgets:
         build.MAX_NODES = nodes
-        r, cpu, reached = _region(problem, args.tolerance)
+        r, wall, cpu, reached = _region(problem, args.tolerance)
         print(
-            f"  budget {nodes:5d} nodes: {cpu:5.2f} s CPU, {reached:5d} rotations, "
+            f"  budget {nodes:5d} nodes: {wall:5.2f} s wall, {cpu:5.2f} s CPU, {reached:5d} rotations, "
             f"gap {r.gap / r.window.size:.2e}, error bound {r.error_bound / r.window.size:.2e}"
             f" of the window (legs' widest band {max(r.leg_gaps) / r.window.size:.2e})"
         )
@@ -152,19 +159,21 @@ def main(argv: list[str] | None = None) -> None:
     )
     print(f"  inner area {inner.area:.4g} m^2")
     from hexdesign.regions import DEFAULT_TOLERANCE
+    from hexdesign.sets.threads import thread_count
 
     fine = DEFAULT_TOLERANCE
     for nodes in sorted({budget, 4000}):
         build.MAX_NODES = nodes
-        r, cpu, reached = _region(problem, fine)
+        r, wall, cpu, reached = _region(problem, fine, repeats=3)
         bound_ok = r.error_bound <= 1e-4 * r.window.size
         met = (
             "met"
-            if bound_ok and cpu <= 2.0
+            if bound_ok and wall <= 2.0
             else ("error bound met, time not" if bound_ok else "not met")
         )
         print(
-            f"target: tolerance {fine:g}, budget {nodes}: {cpu:.2f} s CPU, {reached} rotations, "
+            f"target: tolerance {fine:g}, budget {nodes}: {wall:.2f} s wall (median of 3, "
+            f"{thread_count()} threads), {cpu:.2f} s CPU, {reached} rotations, "
             f"gap {r.gap / r.window.size:.2e}, error bound {r.error_bound / r.window.size:.2e} "
             f"of the window: {met}"
         )
