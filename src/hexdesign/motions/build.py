@@ -14,7 +14,7 @@ from hexdesign.constraints import KindRegion
 from hexdesign.geometry import StackedGeometry
 from hexdesign.model.problem import Problem
 from hexdesign.motions.interference import InterferenceBounds, interference_bounds
-from hexdesign.motions.minimal import rotation_free_sets, tight_grid, tight_poses
+from hexdesign.motions.minimal import TightMemo, rotation_free_sets, tight_grid
 from hexdesign.motions.poses import (
     DEPTH,
     SPAN,
@@ -153,14 +153,15 @@ def turning_kinds(
     zone = np.repeat(robot_box, n_legs, axis=0) if robot else leg_box
     inner = coarse
     drawn: dict[Any, Any] = {}  # the chunks' inner length sets, kept between rounds
+    memo = TightMemo(problem)  # the tight poses found, kept between rounds
     last = resolution is not None
     if robot and not last:
         grids = _grids(problem, cells, zone)
     while not last:
         legs = _leg_sets(inner, n_legs, scale)
-        at = _robot_vertices(problem, motions, legs, free, target, scale) if robot else legs
+        at = _robot_vertices(motions, legs, free, target, scale, memo) if robot else legs
         marks = [
-            binding_cells(problem, g, h, at, target, exempt=free)
+            binding_cells(problem, g, h, at, target, exempt=free, memo=memo)
             if at is not None
             else np.zeros(len(g.leaves.level))
             for g, h in zip(grids["length"], grids["joints"], strict=True)
@@ -195,7 +196,10 @@ def turning_kinds(
         _on_boundary(boundary_vertices(a), b, target) for a, b in zip(final, free, strict=True)
     ]
     seen = {
-        "length": [*grids["length"], *(tight_grid(problem, g, on_free) for g in grids["length"])],
+        "length": [
+            *grids["length"],
+            *(tight_grid(problem, g, on_free, memo=memo) for g in grids["length"]),
+        ],
         "joints": grids["joints"],
     }
     if robot:  # refined for the robot alone
@@ -239,12 +243,12 @@ def _grids(problem: Problem, cells: list[Cells], zone: FloatArray) -> dict[str, 
 
 
 def _robot_vertices(
-    problem: Problem,
     motions: list[Motion],
     legs: list[shapely.Geometry],
     free: list[shapely.Geometry],
     target: float,
     scale: float,
+    memo: TightMemo,
 ) -> list[shapely.Geometry] | None:
     """Per leg, the vertices of the robot's inner region (the legs' intersection) that
     some cell may hold back, as points: all but those on a leg's rotation-free boundary
@@ -260,7 +264,7 @@ def _robot_vertices(
         on = np.flatnonzero(~exact & _near(X, geom, target))
         for motion in motions:
             if len(on):
-                hit = tight_poses(problem, motion, i, X[on])[0]
+                hit = memo(motion, i, X[on])[0]
                 exact[on[hit]] = True
                 on = on[~hit]
     if exact.all():

@@ -49,7 +49,7 @@ from hexdesign.motions.poses import Grid, Motion, pose_at
 from hexdesign.sets import overlay
 from hexdesign.sets.planar import EMPTY, polygonal
 
-__all__ = ["level", "rotation_free_sets", "tight_grid", "tight_poses"]
+__all__ = ["TightMemo", "level", "rotation_free_sets", "tight_grid", "tight_poses"]
 
 FloatArray = NDArray[np.float64]
 Window = tuple[float, float, float, float]
@@ -290,12 +290,38 @@ def tight_poses(
     return found, angles
 
 
+class TightMemo:
+    """:func:`tight_poses` with each design's answer kept: the refinement's rounds ask
+    again at the vertices their regions keep (a rotation-free set's own)."""
+
+    def __init__(self, problem: Problem) -> None:
+        self.problem = problem
+        self._seen: dict[tuple[str, int, bytes], tuple[bool, FloatArray]] = {}
+
+    def __call__(
+        self, motion: Motion, leg: int, X: FloatArray
+    ) -> tuple[NDArray[np.bool_], FloatArray]:
+        """``tight_poses(problem, motion, leg, X)``."""
+        X = np.ascontiguousarray(X, float)
+        keys = [(motion.label, leg, x.tobytes()) for x in X]
+        todo = [k for k, key in enumerate(keys) if key not in self._seen]
+        if todo:
+            hit, ang = tight_poses(self.problem, motion, leg, X[todo])
+            for k, h, a in zip(todo, hit, ang, strict=True):
+                self._seen[keys[k]] = (bool(h), a)
+        found = np.array([self._seen[key][0] for key in keys], bool)
+        angles = np.array([self._seen[key][1] for key in keys], float).reshape(len(X), 3)
+        return found, angles
+
+
 def _wrap(angle: FloatArray) -> FloatArray:
     """Angles in [-pi, pi)."""
     return np.asarray((angle + np.pi) % (2.0 * np.pi) - np.pi)
 
 
-def tight_grid(problem: Problem, g: Grid, vertices: list[FloatArray]) -> Grid:
+def tight_grid(
+    problem: Problem, g: Grid, vertices: list[FloatArray], *, memo: TightMemo | None = None
+) -> Grid:
     """The tight poses (:func:`tight_poses`) of ``g``'s motion at each leg's designs
     ``vertices[leg]`` (n, 2), as a grid of poses (no leaves) for the outer sets.
 
@@ -303,12 +329,13 @@ def tight_grid(problem: Problem, g: Grid, vertices: list[FloatArray]) -> Grid:
     any pose may be added: at a design where the rotation-free bound is reached, its
     tight pose is the worst one, which the grid's nodes miss by up to a cell. With it
     the outer boundary passes through the exact one there, where the inner set is
-    exact too (the rotation-free set).
+    exact too (the rotation-free set). ``memo``: answers already found.
     """
+    tight = memo if memo is not None else TightMemo(problem)
     found = []
     for i, X in enumerate(vertices):
         if len(X):
-            hit, angles = tight_poses(problem, g.motion, i, X)
+            hit, angles = tight(g.motion, i, X)
             found.append(angles[hit])
     empty = g.subset(np.zeros(0, np.intp))
     ps = np.unique(np.concatenate(found), axis=0) if found else np.zeros((0, 3))

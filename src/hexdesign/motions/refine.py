@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 from hexdesign.constraints.joints import limit_table
 from hexdesign.geometry import base_directions, platform_directions
 from hexdesign.model.problem import Problem
-from hexdesign.motions.minimal import tight_poses
+from hexdesign.motions.minimal import TightMemo
 from hexdesign.motions.poses import Grid
 from hexdesign.sets.threads import thread_map
 
@@ -75,6 +75,7 @@ def binding_cells(
     target: float,
     *,
     exempt: list[shapely.Geometry] | None = None,
+    memo: TightMemo | None = None,
 ) -> FloatArray:
     """Per leaf, how far its margins may hold a leg's inner boundary back (design units).
 
@@ -87,8 +88,10 @@ def binding_cells(
     back by ``target``. A leg whose region is empty has every leaf counted with
     its largest margin. ``exempt``, per leg: designs whose minimal length holds at
     every pose (:func:`hexdesign.motions.minimal.rotation_free_sets`): the minimal
-    length's margins hold back no vertex there.
+    length's margins hold back no vertex there where a pose reaches the bound
+    (:func:`~hexdesign.motions.minimal.tight_poses`, the answers kept in ``memo``).
     """
+    tight = memo if memo is not None else TightMemo(problem)
     floor = MIN_SLOPE * target  # a smaller margin holds no boundary back by target
     m_base, _, m_min = leaf_margins(problem, g)
     j_base, m_plat, _ = leaf_margins(problem, h)
@@ -119,7 +122,7 @@ def binding_cells(
             # holds it back) where a pose of the box reaches its bound.
             on = np.flatnonzero(shapely.dwithin(exempt[i], shapely.points(X), 1e-3 * target))
             if len(on):
-                held_min[on[tight_poses(problem, g.motion, i, X[on])[0]]] = False
+                held_min[on[tight(g.motion, i, X[on])[0]]] = False
         Rb = np.einsum("nij,j->ni", rot, b[i])
         # v at t = 0: C - a R1 + R b r1, (ns, nv, 3); dv/dR1 = -a, dv/dr1 = R b.
         v0 = C[:, None, :] - X[None, :, 0, None] * a[i] + X[None, :, 1, None] * Rb[:, None, :]
