@@ -264,7 +264,7 @@ def compute(ctx: Context, *, exempt: Sequence[shapely.Geometry] | None = None) -
         else:
             meets[i] = inter[i]
     boxes = np.array([g.bounds if not g.is_empty else (np.inf,) * 4 for g in meets])
-    pieces = _minimal_pieces(ctx, rho_min, boxes, rows)
+    pieces = _minimal_pieces(ctx, rho_min, boxes, rows, by_leg=exempt is not None)
     legs = np.full(n_legs, EMPTY, dtype=object)
     for i in range(n_legs):
         if inter[i].is_empty:
@@ -286,16 +286,28 @@ def compute(ctx: Context, *, exempt: Sequence[shapely.Geometry] | None = None) -
 
 
 def _minimal_pieces(
-    ctx: Context, rho_min: NDArray[np.float64], boxes: NDArray[np.float64], rows: NDArray[np.intp]
+    ctx: Context,
+    rho_min: NDArray[np.float64],
+    boxes: NDArray[np.float64],
+    rows: NDArray[np.intp],
+    *,
+    by_leg: bool = False,
 ) -> list[NDArray[np.object_]]:
-    """Per leg, the polygons of the minimal pieces whose bounding box meets ``boxes[leg]``."""
+    """Per leg, the polygons of the minimal pieces whose bounding box meets ``boxes[leg]``.
+
+    ``by_leg``: each leg's pieces drawn within its box (grown by eps) rather than the
+    window: fewer vertices where the boxes are small (the designs a rotation-free set
+    leaves), more calls where they are not (one per leg).
+    """
     geo = ctx.geometry
     n_legs, n_pts, n_seg = len(rho_min), len(rows), len(geo.starts)
     bound = ctx.forbidden_bound
     ends = _end_sets(geo, ctx.problem, ctx)[1]
     end_leg = np.repeat(np.arange(n_legs), n_pts)
     keep = ends.meets_boxes(boxes[end_leg])
-    windows = _leg_windows(boxes, ctx.window, ctx.eps)
+    windows: list[tuple[float, float, float, float] | None] = (
+        _leg_windows(boxes, ctx.window, ctx.eps) if by_leg else [ctx.window] * n_legs
+    )
     polys = [_drawn(ends.take(np.flatnonzero(keep)), end_leg[keep], windows, ctx.eps, bound)]
     owner = [end_leg[keep]]
     traj = [np.tile(geo.point_traj[rows], n_legs)[keep]]
@@ -306,9 +318,11 @@ def _minimal_pieces(
         idx = np.flatnonzero(keep)
         g = _drawn(G.take(idx), seg_leg[idx], windows, ctx.eps, bound)
         s = np.full(len(idx), EMPTY, dtype=object)
-        for i, win in enumerate(windows):
-            on = np.flatnonzero(seg_leg[idx] == i)
-            if len(on) and win is not None:
+        distinct = sorted({w for w in windows if w is not None})
+        which = np.array([-1 if w is None else distinct.index(w) for w in windows], np.intp)
+        for k, win in enumerate(distinct):  # the strips of the legs with that window
+            on = np.flatnonzero(which[seg_leg[idx]] == k)
+            if len(on):
                 s[on] = strip_polygons(Strips(S.u[idx[on]], S.lo[idx[on]], S.hi[idx[on]]), win)
         live = ~(shapely.is_empty(g) | shapely.is_empty(s))
         gs = np.full(len(g), EMPTY, dtype=object)
@@ -348,6 +362,9 @@ def _drawn(
     bound: Bound,
 ) -> NDArray[np.object_]:
     """The polygons of ``sets``, each drawn within its leg's window (empty without one)."""
+    first = windows[0] if windows else None
+    if first is not None and all(w == first for w in windows):  # one window: one call
+        return sets.polygons(first, eps, bound)
     out = np.full(len(sets), EMPTY, dtype=object)
     for i, win in enumerate(windows):
         on = np.flatnonzero(leg == i)
