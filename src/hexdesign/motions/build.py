@@ -17,7 +17,6 @@ from hexdesign.motions.interference import InterferenceBounds, interference_boun
 from hexdesign.motions.minimal import TightMemo, rotation_free_sets, tight_grid
 from hexdesign.motions.poses import (
     DEPTH,
-    SPAN,
     Cells,
     Grid,
     Motion,
@@ -381,8 +380,10 @@ def _within(
             chosen[k][j] = True
         return chosen
 
+    now = [np.unique(c.corners().reshape(-1, c.lo.shape[1]), axis=0) for c in cells]
+
     def cost(n: int) -> int:
-        return sum(_new_corners(c, m) for c, m in zip(cells, marks(n), strict=True))
+        return sum(_new_corners(c, m, p) for c, m, p in zip(cells, marks(n), now, strict=True))
 
     if room <= 0 or not rows:
         return out
@@ -398,22 +399,18 @@ def _within(
     return marks(lo)
 
 
-def _new_corners(cells: Cells, mask: NDArray[np.bool_]) -> int:
-    """How many corners splitting the leaves of ``mask`` adds to those of ``cells``."""
+def _new_corners(cells: Cells, mask: NDArray[np.bool_], now: NDArray[np.int64]) -> int:
+    """How many corners splitting the leaves of ``mask`` adds to ``now``, the distinct
+    corners of ``cells`` (lattice points, (n, n_params))."""
     mask = mask & (cells.level < DEPTH)
     if not mask.any():
         return 0
-    act = cells.active
     half = cells.size()[mask] // 2
-    axes = [np.arange(3) if a else np.array([0]) for a in act]
+    axes = [np.arange(3) if a else np.array([0]) for a in cells.active]
     steps = np.stack([m.reshape(-1) for m in np.meshgrid(*axes, indexing="ij")], axis=-1)
     kids = cells.lo[mask][:, None, :] + half[:, None, None] * steps[None]
-    now = cells.corners()
-    unit = int(half.min())  # every corner is a multiple of the finest half side
-    dims = tuple(int(max(b, 1)) * (int(SPAN) // unit) + 1 for b in cells.base)
-    key_new = np.unique(np.ravel_multi_index(tuple((kids // unit).reshape(-1, len(dims)).T), dims))
-    key_now = np.ravel_multi_index(tuple((now // unit).reshape(-1, len(dims)).T), dims)
-    return int(np.count_nonzero(~np.isin(key_new, key_now)))
+    kids = kids.reshape(-1, now.shape[1])
+    return len(np.unique(np.concatenate([now, kids]), axis=0)) - len(now)
 
 
 def band_width(outer: shapely.Geometry, inner: shapely.Geometry, *, scale: float) -> float:
