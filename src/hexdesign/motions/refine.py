@@ -18,9 +18,9 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
-from hexdesign.constraints.joints import limit_table
+from hexdesign.constraints.joints import LimitTable, limit_table
 from hexdesign.geometry import base_directions, platform_directions
-from hexdesign.model.problem import Problem
+from hexdesign.model.problem import Leg, Problem
 from hexdesign.motions.minimal import TightMemo
 from hexdesign.motions.poses import Grid
 from hexdesign.sets.threads import thread_map
@@ -44,6 +44,9 @@ KAPPA = 0.25
 
 #: Smallest gradient of a slack in the design counted (a flatter one is this steep).
 MIN_SLOPE = 0.1
+
+# Nodes whose slacks are read at once (their arrays stay in the processor's cache).
+_BLOCK = 128
 
 
 def leaf_margins(problem: Problem, g: Grid) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -124,59 +127,92 @@ def binding_cells(
             if len(on):
                 held_min[on[tight(g.motion, i, X[on])[0]]] = False
         Rb = np.einsum("nij,j->ni", rot, b[i])
-        # v at t = 0: C - a R1 + R b r1, (ns, nv, 3); dv/dR1 = -a, dv/dr1 = R b.
-        v0 = C[:, None, :] - X[None, :, 0, None] * a[i] + X[None, :, 1, None] * Rb[:, None, :]
-        v = v0[:, None] + T[None, :, None, :]  # (ns, k, nv, 3)
-        norm = np.linalg.norm(v, axis=-1)
-        d = -v0 - np.clip(-v0, lo, hi)
-        found = [
-            ("rho_max", leg.rho_max - norm, m_base[rows, i], -1),
-            (
-                "rho_min",
-                np.where(held_min, np.linalg.norm(d, axis=-1), np.inf)[:, None] - leg.rho_min,
-                m_min[rows, i],
-                -1,
-            ),
-        ]
-        for q in (int(r) for r in np.flatnonzero(table.leg == i)):
-            u = units[:, None, None, q]
-            along = np.sum(v * u, axis=-1)
-            if np.isnan(table.half_angle[q]):
-                sl = -along
-            else:
-                ang = np.radians(table.half_angle[q])
-                perp = np.sqrt(np.maximum(norm**2 - along**2, 0.0))
-                sl = np.sin(ang) * along - np.cos(ang) * perp
-            margin = m_plat[rows, i] if table.joint[q] == "platform" else j_base[rows, i]
-            found.append(("joint", sl, margin, q))
+        qs = [int(r) for r in np.flatnonzero(table.leg == i)]
         n_s = len(nodes)
-        for name, sl, margin, q in found:
-            # Per node its least slack (over translations and vertices) and the slope
-            # there; then per leaf the least over its corners.
-            flat = sl.reshape(n_s, -1)
-            at = np.argmin(flat, axis=1)
-            node_least = flat[np.arange(n_s), at]
-            k_at, p_at = np.unravel_index(at, sl.shape[1:])
-            if name == "rho_min":
-                p_at = at  # one translation: the clip
-                sel = -(d[np.arange(n_s), p_at])
-            else:
-                sel = v[np.arange(n_s), k_at, p_at]
-            ds = _slack_gradient(
-                name, sel, None if q < 0 else units[:, q], table.half_angle[q] if q >= 0 else 0.0
+        least = np.empty((2 + len(qs), n_s))
+        slope = np.empty((2 + len(qs), n_s))
+        for s0 in range(0, n_s, _BLOCK):  # blocks of nodes: their arrays stay in cache
+            part = slice(s0, s0 + _BLOCK)
+            least[:, part], slope[:, part] = _node_slacks(
+                leg, table, qs, C[part], Rb[part], units[part], a[i], X, held_min, T, (lo, hi)
             )
-            # The slack's gradient in (R1, r1): ds/dv . (-a, R b).
-            node_slope = np.hypot(ds @ a[i], np.sum(ds * Rb, axis=-1))
-            corner = np.argmin(node_least[corner_rows], axis=1)
+        margins = [m_base[rows, i], m_min[rows, i]]
+        margins += [
+            m_plat[rows, i] if table.joint[q] == "platform" else j_base[rows, i] for q in qs
+        ]
+        for c, margin in enumerate(margins):
+            # Per leaf the least over its corners, and the slope there.
+            corner = np.argmin(least[c][corner_rows], axis=1)
             pick = corner_rows[np.arange(len(rows)), corner]
-            least, slope = node_least[pick], node_slope[pick]
-            binds = (margin > floor) & (least <= (1.0 + KAPPA) * margin)
-            held = np.where(binds, margin / np.maximum(slope, MIN_SLOPE), 0.0)
+            binds = (margin > floor) & (least[c][pick] <= (1.0 + KAPPA) * margin)
+            held = np.where(binds, margin / np.maximum(slope[c][pick], MIN_SLOPE), 0.0)
             acc = np.maximum(acc, held)
         return acc
 
     out[rows] = np.maximum.reduce([out[rows], *thread_map(held_by, range(len(problem.legs)))])
     return out
+
+
+def _node_slacks(
+    leg: Leg,
+    table: LimitTable,
+    qs: list[int],
+    C: FloatArray,
+    Rb: FloatArray,
+    units: FloatArray,
+    a: FloatArray,
+    X: FloatArray,
+    held_min: NDArray[np.bool_],
+    T: FloatArray,
+    box: tuple[FloatArray, FloatArray],
+) -> tuple[FloatArray, FloatArray]:
+    """Per node (rows of ``C``, ``Rb``, ``units``) and slack (the maximal length, the
+    minimal, then the limits ``qs``): its least over the translation corners ``T`` and
+    the designs ``X``, and the slack's gradient in ``(R1, r1)`` there, each (2 + q, ns).
+    The minimal length is not read at the designs ``~held_min``."""
+    lo, hi = box
+    n_s = len(C)
+    # v at t = 0: C - a R1 + R b r1, (ns, nv, 3); dv/dR1 = -a, dv/dr1 = R b.
+    v0 = C[:, None, :] - X[None, :, 0, None] * a + X[None, :, 1, None] * Rb[:, None, :]
+    v = v0[:, None] + T[None, :, None, :]  # (ns, k, nv, 3)
+    norm = np.linalg.norm(v, axis=-1)
+    d = -v0 - np.clip(-v0, lo, hi)
+    found = [
+        ("rho_max", leg.rho_max - norm, -1),
+        (
+            "rho_min",
+            np.where(held_min, np.linalg.norm(d, axis=-1), np.inf)[:, None] - leg.rho_min,
+            -1,
+        ),
+    ]
+    for q in qs:
+        u = units[:, None, None, q]
+        along = np.sum(v * u, axis=-1)
+        if np.isnan(table.half_angle[q]):
+            sl = -along
+        else:
+            ang = np.radians(table.half_angle[q])
+            perp = np.sqrt(np.maximum(norm**2 - along**2, 0.0))
+            sl = np.sin(ang) * along - np.cos(ang) * perp
+        found.append(("joint", sl, q))
+    least = np.empty((len(found), n_s))
+    slope = np.empty((len(found), n_s))
+    for c, (name, sl, q) in enumerate(found):
+        # Per node its least slack (over translations and vertices) and the slope there.
+        flat = sl.reshape(n_s, -1)
+        at = np.argmin(flat, axis=1)
+        least[c] = flat[np.arange(n_s), at]
+        k_at, p_at = np.unravel_index(at, sl.shape[1:])
+        if name == "rho_min":
+            sel = -(d[np.arange(n_s), at])  # one translation: the clip
+        else:
+            sel = v[np.arange(n_s), k_at, p_at]
+        ds = _slack_gradient(
+            name, sel, None if q < 0 else units[:, q], table.half_angle[q] if q >= 0 else 0.0
+        )
+        # The slack's gradient in (R1, r1): ds/dv . (-a, R b).
+        slope[c] = np.hypot(ds @ a, np.sum(ds * Rb, axis=-1))
+    return least, slope
 
 
 def _slack_gradient(name: str, w: FloatArray, u: FloatArray | None, half: float) -> FloatArray:
