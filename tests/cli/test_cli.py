@@ -283,3 +283,14 @@ def test_a_closed_stream_without_a_descriptor_also_gives_141(monkeypatch):
 
     monkeypatch.setattr(sys, "stdout", Closed())
     assert main(["examples", "demo"]) == 141
+
+
+def test_a_bad_thread_count_is_a_usage_error(tmp_path, capsys, monkeypatch):
+    """HEXDESIGN_THREADS that is not a whole number: one line naming it, exit 2, no file."""
+    monkeypatch.setenv("HEXDESIGN_THREADS", "many")
+    gj = tmp_path / "r.geojson"
+    problem = str(EXAMPLES / "motion-base.yaml")
+    assert main(["region", problem, "--tolerance", "0.01", "--geojson", str(gj)]) == 2
+    err = capsys.readouterr().err
+    assert "HEXDESIGN_THREADS='many'" in err and "Traceback" not in err
+    assert not gj.exists()
