@@ -38,6 +38,8 @@ def test_a_bad_thread_count_is_refused(monkeypatch, raw) -> None:
         threads.thread_count()
 
 
-def test_the_default_is_the_cores_at_most_four(monkeypatch) -> None:
+@pytest.mark.parametrize(("cores", "expected"), [(1, 1), (2, 2), (3, 3), (16, 4)])
+def test_the_default_is_the_cores_at_most_four(monkeypatch, cores, expected) -> None:
     monkeypatch.delenv(threads.ENV, raising=False)
-    assert 1 <= threads.thread_count() <= threads.MAX_DEFAULT
+    monkeypatch.setattr(threads.os, "sched_getaffinity", lambda pid: set(range(cores)))
+    assert threads.thread_count() == expected

@@ -168,7 +168,7 @@ def turning_kinds(
         wanted = sum(int(np.count_nonzero(m > target)) for m in marks)
         budget = (MAX_NODES if max_nodes is None else max_nodes) * len(cells)
         room = budget - sum(len(g.rotations) for g in grids["length"])
-        kept = _within(cells, marks, target, room)
+        kept = _within(cells, [g.lattice for g in grids["length"]], marks, target, room)
         n_kept = sum(int(m.sum()) for m in kept)
         if not n_kept:
             if robot and room > 0:  # the robot's region is done: each leg's now
@@ -364,15 +364,19 @@ def _clipped(
 
 
 def _within(
-    cells: list[Cells], held: list[FloatArray], target: float, room: int
+    cells: list[Cells],
+    nodes: list[NDArray[np.int64] | None],
+    held: list[FloatArray],
+    target: float,
+    room: int,
 ) -> list[NDArray[np.bool_]]:
     """The leaves held back by more than ``target``, the most first, adding at most
-    ``room`` new corners (counted exactly: neighbours share the corners they add)."""
+    ``room`` new corners to ``nodes`` (each grid's lattice points, the distinct corners
+    of its cells: counted exactly, neighbours share the corners they add)."""
     rows = [
         (-float(h[j]), k, int(j)) for k, h in enumerate(held) for j in np.flatnonzero(h > target)
     ]
     rows.sort()
-    out = [np.zeros(len(h), bool) for h in held]
 
     def marks(n: int) -> list[NDArray[np.bool_]]:
         chosen = [np.zeros(len(h), bool) for h in held]
@@ -380,13 +384,11 @@ def _within(
             chosen[k][j] = True
         return chosen
 
-    now = [np.unique(c.corners().reshape(-1, c.lo.shape[1]), axis=0) for c in cells]
-
     def cost(n: int) -> int:
-        return sum(_new_corners(c, m, p) for c, m, p in zip(cells, marks(n), now, strict=True))
+        return sum(_new_corners(c, m, p) for c, m, p in zip(cells, marks(n), nodes, strict=True))
 
     if room <= 0 or not rows:
-        return out
+        return marks(0)
     if cost(len(rows)) <= room:
         return marks(len(rows))
     lo, hi = 0, len(rows)  # the most leaves that fit: cost(lo) <= room < cost(hi)
@@ -399,9 +401,11 @@ def _within(
     return marks(lo)
 
 
-def _new_corners(cells: Cells, mask: NDArray[np.bool_], now: NDArray[np.int64]) -> int:
+def _new_corners(cells: Cells, mask: NDArray[np.bool_], now: NDArray[np.int64] | None) -> int:
     """How many corners splitting the leaves of ``mask`` adds to ``now``, the distinct
-    corners of ``cells`` (lattice points, (n, n_params))."""
+    corners of ``cells`` (lattice points, (n, n_params); None: computed here)."""
+    if now is None:
+        now = np.unique(cells.corners().reshape(-1, cells.lo.shape[1]), axis=0)
     mask = mask & (cells.level < DEPTH)
     if not mask.any():
         return 0
