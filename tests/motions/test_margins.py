@@ -127,6 +127,37 @@ def test_margins_hold_in_the_degenerate_cases(ws) -> None:
         _check_cell(problem, cells, leaf, 40.0, -25.0, n=300, seed=leaf)
 
 
+@pytest.mark.parametrize(
+    "ws",
+    [
+        # Turns mostly about the platform's normal, the pivot far above: the part
+        # of c + t - a R1 across the normal is much shorter than the vector.
+        workspace(rotation={"x": [-5, 5], "y": [-3, 5], "z": [-40, 40]}, pivot=[0, 0, 30]),
+        workspace(
+            rotation={"x": [-5, 5], "y": [20, 28], "z": [-40, 40]},
+            pivot=[1, 2, 30],
+            orientation=[10, -20, 5],
+        ),
+    ],
+)
+def test_the_margins_across_the_normal_are_smaller_and_still_hold(ws) -> None:
+    problem = lengths_problem(workspaces=[ws])
+    motion = turning_motions(problem)[0]
+    cells = Cells.uniform(motion, 2)
+    dmax = np.array([5.0, 3.0])
+    g = refined_grid(problem, cells, dmax)
+    # The bound with Y in every angle (the one before the part across the normal).
+    w = motion.widths / np.array(cells.base)
+    pivot = np.array(ws["centre"], float) + np.array(ws["pivot"], float)
+    box = np.array([[-1.0, 0.0, -2.0], [1.0, 0.0, 2.0]])
+    corners = np.stack(np.meshgrid(*box.T, indexing="ij"), axis=-1).reshape(-1, 3)
+    Y = max(np.hypot(np.hypot(*(pivot + t)[:2]) + dmax[0], (pivot + t)[2]) for t in corners)
+    if ws.get("orientation") is None:  # R_n = I: pivot as given
+        assert np.all(g.unit_platform < 0.5 * np.sum(w**2) / 8 * Y)
+    for leaf in range(len(cells.level)):
+        _check_cell(problem, cells, leaf, 5.0, -3.0, n=400, seed=leaf)
+
+
 def test_one_pose_has_no_margin() -> None:
     problem = lengths_problem(workspaces=[workspace(rotation={}, translation={})])
     g = refined_grid(problem, Cells.uniform(turning_motions(problem)[0], 4), np.array([50.0, 50.0]))

@@ -21,11 +21,13 @@ For a design ``x = (R1, r1)`` and a pose ``p`` the leg vector is
   the set *eroded* by ``E``: ``|v| <= rho_max - E``, ``n . v <= -E``, the cone
   with its apex moved ``E / sin h`` along its axis; the same for the
   platform-frame vector ``y = -R^T v``, whose second derivatives are at most
-  ``|c + t - a R1|`` (``c`` the pivot point, base frame);
+  ``Y``, the largest ``|c + t - a R1|`` (``c`` the pivot point, base frame), and in
+  ``w`` at most ``Y_w``, the largest part of ``c + t - a R1`` across the platform's
+  normal (:func:`_across_normal`);
 * for every translation ``|v_0 + t|^2 = |c + t - a R1|^2 + |z|^2 + 2 (c + t - a R1) . R z``
-  has second derivatives at most ``2 |c + t - a R1| |d^2 (R z) / dp_k^2|``, so the
+  has second derivatives at most ``2 |(c + t - a R1) . d^2 (R z) / dp_k^2|``, so the
   minimal length's squared distance ``h(p) = min_t |v_0 + t|^2`` is at least
-  ``min_s h(p_s) - 2 Y E`` (``Y`` the largest ``|c + t - a R1|``).
+  ``min_s h(p_s) - E_min``, ``E_min = 2 ((w_u^2 + w_v^2) / 8 Y |z| + w_w^2 / 8 Y_w |z_xy|)``.
   On a segment ``h'' <= 2 |v'|^2 + 2 rho_max |v''|`` as the squared distance to a
   convex set.
 
@@ -43,7 +45,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
-from hexdesign.geometry import matrix_from_euler, platform_directions
+from hexdesign.geometry import base_directions, matrix_from_euler, platform_directions
 from hexdesign.model.problem import Problem, Trajectory, Workspace
 
 __all__ = [
@@ -469,12 +471,60 @@ def _unit_margins(
     corners = np.stack(np.meshgrid(*box.T, indexing="ij"), axis=-1).reshape(-1, 3)
     # y = -R^T (pivot + t - a R1) - z: second derivatives at most |pivot + t - a R1|.
     y = np.max([_reach(pivot + t, R1max) for t in corners], axis=0)
-    s2 = float(np.sum(w**2)) / 8.0
+    # In w (about the platform's normal n = R_n Rx(u) Ry(v) e_z) only the part of
+    # pivot + t - a R1 across n turns: at most y_w (see _across_normal).
+    y_w = np.minimum(y, _across_normal(ws, nominal, pivot, corners, problem, R1max, y))
     uv, ww = float(w[0] ** 2 + w[1] ** 2) / 8.0, float(w[2] ** 2) / 8.0
     e_v = uv * z + ww * z_w  # sum_k w_k^2 / 8 sup |d^2 v / dp_k^2|
     # |v_0 + t|^2 = |pivot + t - a R1|^2 + |z|^2 + 2 (pivot + t - a R1) . R z for every
-    # translation t: second derivatives at most 2 y |d^2 (R z) / dp_k^2|.
-    return e_v, s2 * y, 2.0 * y * e_v
+    # translation t: second derivatives at most 2 |(pivot + t - a R1) . d^2 (R z) / dp_k^2|,
+    # and d^2 (R z) / dw^2 lies across n, |z_xy| long.
+    return e_v, uv * y + ww * y_w, 2.0 * (uv * y * z + ww * y_w * z_w)
+
+
+def _across_normal(
+    ws: Workspace,
+    nominal: FloatArray,
+    pivot: FloatArray,
+    corners: FloatArray,
+    problem: Problem,
+    R1max: FloatArray,
+    y: FloatArray,
+) -> FloatArray:
+    """Per leg, a bound on ``|W x n|`` over the box: ``W = pivot + t - a R1`` (``t`` a
+    translation, ``|R1| <= R1max``, ``|W| <= y``) and ``n = R_n Rx(u) Ry(v) e_z``.
+
+    ``|W x n| <= |W x n0| + |W| |n - n0|`` with ``n0`` the normal at the middle of the
+    ``u`` and ``v`` ranges. ``|W x n0|`` is convex in ``(t, R1)``, so its largest value
+    is at a corner of the translation box with ``R1 = +-R1max``. With ``v`` within
+    +-90 degrees and ``u`` over at most 180, ``n . n0 = sin v sin v0 + cos v cos v0
+    cos(u - u0)`` is least at ``|u - u0|`` the half range and, as ``K cos(v - phi)``
+    with ``|phi| <= 90`` degrees, at an end of the ``v`` range; otherwise
+    ``|n - n0| <= 2``.
+    """
+    lo = np.radians([r[0] for r in ws.rotation])
+    hi = np.radians([r[1] for r in ws.rotation])
+    mid = 0.5 * (lo + hi)
+    n0 = nominal @ np.array(
+        [np.sin(mid[1]), -np.sin(mid[0]) * np.cos(mid[1]), np.cos(mid[0]) * np.cos(mid[1])]
+    )
+    if max(abs(lo[1]), abs(hi[1])) <= 0.5 * np.pi and hi[0] - lo[0] <= np.pi:
+        cos_u = np.cos(0.5 * (hi[0] - lo[0]))
+        least = min(
+            np.sin(v) * np.sin(mid[1]) + np.cos(v) * np.cos(mid[1]) * cos_u for v in (lo[1], hi[1])
+        )
+        apart = float(np.sqrt(max(2.0 - 2.0 * least, 0.0)))
+    else:
+        apart = 2.0
+    a = base_directions(problem)  # (n_legs, 3)
+    ends = np.array([-1.0, 1.0])
+    W = (
+        pivot[None, None, None, :]
+        + corners[None, :, None, :]
+        - a[:, None, None, :] * (ends[None, None, :, None] * R1max[:, None, None, None])
+    )  # (n_legs, corners, 2, 3)
+    across = np.linalg.norm(np.cross(W, n0), axis=-1).reshape(len(a), -1).max(axis=1)
+    return np.asarray(across + y * apart, float)
 
 
 def _reach(point: FloatArray, R1max: FloatArray) -> FloatArray:
