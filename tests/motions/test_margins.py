@@ -317,6 +317,55 @@ def test_chunks_kept_between_rounds_are_the_sets_drawn_afresh(monkeypatch) -> No
         assert shapely.equals_exact(shapely.normalize(a), shapely.normalize(b), 0.0)
 
 
+@pytest.mark.parametrize(
+    ("case", "tol", "budget"),
+    [
+        ("lengths", 1e-4, 400),  # the budget stops the refinement: new nodes at the end
+        ("joints", 3e-4, None),  # refined to the end: the last test's near nodes alone
+    ],
+)
+def test_outer_sets_at_the_near_nodes_hold_the_outer_at_all_and_keep_the_gap(
+    monkeypatch, case, tol, budget
+) -> None:
+    """The final outer sets are drawn at the nodes near a boundary (and the new ones):
+    fewer poses, so they hold the outer sets at every node (they are outer too), and
+    the bands are about as narrow. While the robot's region is refined, the nodes are
+    tested at its vertices alone, so a leg's outer set may widen where its boundary is
+    not the robot's: here the robot's band widens by 0.06 %, on the motion base and the
+    telescope hexapod not at all."""
+    import shapely
+
+    if case == "lengths":
+        problem = lengths_problem(
+            workspaces=[workspace(rotation={"x": [-8, 8], "y": [-6, 6], "z": [-10, 10]})]
+        )
+    else:
+        problem = joints_problem()
+    chosen_nodes: list[int] = []
+    of = build._NearNodes.of
+
+    def counted(self, g):
+        out = of(self, g)
+        chosen_nodes.append(len(out.rotations))
+        return out
+
+    monkeypatch.setattr(build._NearNodes, "of", counted)
+    near = _gap(problem, tol, max_nodes=budget)
+    monkeypatch.setattr(build._NearNodes, "of", lambda self, g: g)
+    every = _gap(problem, tol, max_nodes=budget)
+    assert near[-1].nodes == every[-1].nodes
+    if budget is not None:  # the selection leaves nodes out (refined to the end, few)
+        assert sum(chosen_nodes) < 0.6 * near[-1].nodes
+    x0, y0, x1, y1 = every[-1].outer["length"].window
+    eps = tol * max(x1 - x0, y1 - y0)
+    for name in every[-1].outer:
+        for a, b in zip(near[-1].outer[name].legs, every[-1].outer[name].legs, strict=True):
+            # Each drawn within eps of its exact set, and the exact sets nested.
+            assert shapely.difference(b, a.buffer(eps)).area <= 1e-12 * max(a.area, 1e-12)
+    for k in (0, 1):  # the robot's band, the legs' widest (to rounding, never narrower)
+        assert (1 - 1e-9) * every[k] <= near[k] <= 1.01 * every[k]
+
+
 def test_threads_change_nothing(monkeypatch) -> None:
     """The kinds' regions drawn on one thread and on several are the same polygons."""
     from hexdesign.sets import threads

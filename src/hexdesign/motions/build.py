@@ -151,6 +151,7 @@ def turning_kinds(
     robot = not np.isnan(robot_box[0, 0])  # the robot's region first, then each leg's
     zone = np.repeat(robot_box, n_legs, axis=0) if robot else leg_box
     inner = coarse
+    shaping = [_NearNodes(g, None) for g in grids["length"]]
     drawn: dict[Any, Any] = {}  # the chunks' inner length sets, kept between rounds
     memo = TightMemo(problem)  # the tight poses found, kept between rounds
     last = resolution is not None
@@ -159,12 +160,14 @@ def turning_kinds(
     while not last:
         legs = _leg_sets(inner, n_legs, scale)
         at = _robot_vertices(motions, legs, free, target, scale, memo) if robot else legs
+        close = [np.ones(len(g.rotations), bool) for g in grids["length"]]
         marks = [
-            binding_cells(problem, g, h, at, target, exempt=free, memo=memo)
+            binding_cells(problem, g, h, at, target, exempt=free, memo=memo, near=c)
             if at is not None
             else np.zeros(len(g.leaves.level))
-            for g, h in zip(grids["length"], grids["joints"], strict=True)
+            for g, h, c in zip(grids["length"], grids["joints"], close, strict=True)
         ]
+        shaping = [_NearNodes(g, c) for g, c in zip(grids["length"], close, strict=True)]
         wanted = sum(int(np.count_nonzero(m > target)) for m in marks)
         budget = (MAX_NODES if max_nodes is None else max_nodes) * len(cells)
         room = budget - sum(len(g.rotations) for g in grids["length"])
@@ -194,12 +197,15 @@ def turning_kinds(
     on_free = [
         _on_boundary(boundary_vertices(a), b, target) for a, b in zip(final, free, strict=True)
     ]
+    # The outer sets at the nodes that may shape a boundary near the inner one (the
+    # last test's, and every node added since; all of them without a test).
+    shaped = [n.of(g) for n, g in zip(shaping, grids["length"], strict=True)]
     seen = {
         "length": [
-            *grids["length"],
+            *shaped,
             *(tight_grid(problem, g, on_free, memo=memo) for g in grids["length"]),
         ],
-        "joints": grids["joints"],
+        "joints": shaped,
     }
     if robot:  # refined for the robot alone
         fine_out = _outer_kinds(problem, seen, dict.fromkeys(boxes, zone), window, eps, free)
@@ -211,6 +217,27 @@ def turning_kinds(
         links = interference_bounds(problem, window, eps)
         inner["interference"], outer["interference"] = links.inner, links.outer
     return TurningKinds(inner, outer, tuple(grids["length"]), links)
+
+
+@dataclass(frozen=True)
+class _NearNodes:
+    """The nodes of a grid a binding test found near a boundary (None: untested)."""
+
+    grid: Grid
+    near: NDArray[np.bool_] | None
+
+    def of(self, g: Grid) -> Grid:
+        """``g``'s nodes that were near, or are new since the test (``g`` if untested)."""
+        if self.near is None or g.lattice is None or self.grid.lattice is None:
+            return g
+        old = self.grid.lattice
+        both = np.concatenate([old, g.lattice])
+        _, label = np.unique(both, axis=0, return_inverse=True)
+        label = label.reshape(-1)
+        was = np.zeros(label.max() + 1, np.int8)  # 0: new, 1: far, 2: near
+        was[label[: len(old)]] = np.where(self.near, 2, 1)
+        keep = was[label[len(old) :]] != 1
+        return g.subset(np.flatnonzero(keep))
 
 
 def _within_box(

@@ -29,6 +29,7 @@ __all__ = [
     "KAPPA",
     "MAX_VERTICES",
     "MIN_SLOPE",
+    "NEAR",
     "binding_cells",
     "boundary_vertices",
     "leaf_margins",
@@ -41,6 +42,10 @@ MAX_VERTICES = 160
 
 #: A cell binds when its tightened slack is at most KAPPA times its margin.
 KAPPA = 0.25
+
+#: A node is near a boundary when its exact limit passes within its margin's share
+#: (``1 + KAPPA`` times) and NEAR targets of a vertex (see ``binding_cells``' ``near``).
+NEAR = 4.0
 
 #: Smallest gradient of a slack in the design counted (a flatter one is this steep).
 MIN_SLOPE = 0.1
@@ -79,6 +84,7 @@ def binding_cells(
     *,
     exempt: list[shapely.Geometry] | None = None,
     memo: TightMemo | None = None,
+    near: NDArray[np.bool_] | None = None,
 ) -> FloatArray:
     """Per leaf, how far its margins may hold a leg's inner boundary back (design units).
 
@@ -93,6 +99,12 @@ def binding_cells(
     every pose (:func:`hexdesign.motions.minimal.rotation_free_sets`): the minimal
     length's margins hold back no vertex there where a pose reaches the bound
     (:func:`~hexdesign.motions.minimal.tight_poses`, the answers kept in ``memo``).
+
+    ``near``, if given (one flag per node of ``g``), is set to the nodes whose exact
+    slack of some limit comes, at some vertex, within ``(1 + KAPPA)`` times the node's
+    margin plus :data:`NEAR` targets in the design: the nodes that may shape a leg's boundary
+    near its inner one, where an outer set drawn at them is tight. The nodes of
+    leaves too fine to be tested count as near.
     """
     tight = memo if memo is not None else TightMemo(problem)
     floor = MIN_SLOPE * target  # a smaller margin holds no boundary back by target
@@ -101,6 +113,9 @@ def binding_cells(
     top = np.maximum.reduce([m_base, m_plat, m_min, j_base]).max(axis=1, initial=0.0)
     out = np.zeros(len(m_base))
     rows = np.flatnonzero(top > floor)
+    if near is not None:
+        near[:] = False
+        near[g.leaf_nodes[top <= floor].reshape(-1)] = True
     if not len(rows):
         return out
     nodes, inverse = np.unique(g.leaf_nodes[rows], return_inverse=True)
@@ -114,11 +129,12 @@ def binding_cells(
     T = g.corners
     lo, hi = g.box
 
-    def held_by(i: int) -> FloatArray:  # per row, how far its leaf holds leg i back
+    def held_by(i: int) -> tuple[FloatArray, NDArray[np.bool_]]:
+        # Per row, how far its leaf holds leg i back; per node, whether it is near.
         leg, acc = problem.legs[i], np.zeros(len(rows))
         X = boundary_vertices(legs[i])
         if not len(X):
-            return np.asarray(top[rows], float)
+            return np.asarray(top[rows], float), np.ones(len(nodes), bool)
         held_min = np.ones(len(X), bool)
         if exempt is not None and not exempt[i].is_empty:
             # The rotation-free set holds the boundary there; it is exact (so no cell
@@ -140,6 +156,7 @@ def binding_cells(
         margins += [
             m_plat[rows, i] if table.joint[q] == "platform" else j_base[rows, i] for q in qs
         ]
+        close = np.zeros(n_s, bool)
         for c, margin in enumerate(margins):
             # Per leaf the least over its corners, and the slope there.
             corner = np.argmin(least[c][corner_rows], axis=1)
@@ -147,9 +164,16 @@ def binding_cells(
             binds = (margin > floor) & (least[c][pick] <= (1.0 + KAPPA) * margin)
             held = np.where(binds, margin / np.maximum(slope[c][pick], MIN_SLOPE), 0.0)
             acc = np.maximum(acc, held)
-        return acc
+            if near is not None:  # a node's margin: its largest leaf's (the coarsest)
+                own = np.zeros(n_s)
+                np.maximum.at(own, corner_rows.reshape(-1), np.repeat(margin, corner_rows.shape[1]))
+                close |= least[c] <= (1.0 + KAPPA) * own + NEAR * target * slope[c]
+        return acc, close
 
-    out[rows] = np.maximum.reduce([out[rows], *thread_map(held_by, range(len(problem.legs)))])
+    done = thread_map(held_by, range(len(problem.legs)))
+    out[rows] = np.maximum.reduce([out[rows], *(d[0] for d in done)])
+    if near is not None:
+        near[nodes[np.logical_or.reduce([d[1] for d in done])]] = True
     return out
 
 
