@@ -137,14 +137,15 @@ def length_region(
     """
     n_legs = len(problem.legs)
     scale = overlay.scale_of(window)
-    parts = _uniform_parts(grids, bound)
+    parts = _uniform_parts(grids, bound, blocks=cache is not None)
     keys = [
         _chunk_key(g, window, eps, exempt) if cache is not None and bound == "inner" else None
         for g in parts
     ]
     todo = [k for k, key in enumerate(keys) if key is None or key not in cache]  # type: ignore[operator]
+    within = _within_window(exempt, window, cache)
     fresh = thread_map(
-        lambda k: _chunk_sets(problem, parts[k], window, eps, bound, exempt),
+        lambda k: _chunk_sets(problem, parts[k], window, eps, bound, within),
         todo,
         cost=[len(parts[k].rotations) for k in todo],
     )
@@ -165,6 +166,24 @@ def length_region(
                 f"leg {i + 1}: no design keeps its length within limits over every turning motion"
             )
     return KindRegion("length", tuple(legs_out), tuple(why), window, "allowed")
+
+
+def _within_window(
+    exempt: list[shapely.Geometry] | None, window: Window, cache: dict[Any, Any] | None
+) -> list[shapely.Geometry] | None:
+    """``exempt`` clipped to ``window`` (kept in ``cache``): every set of a chunk lies in
+    the window, so only that part of the exempt sets counts, and it has fewer vertices
+    to cut with (on the motion base 131 of 743 within the robot's box)."""
+    if exempt is None:
+        return None
+    key = ("exempt", id(exempt), window)
+    if cache is not None and key in cache:
+        out: list[shapely.Geometry] = cache[key]
+        return out
+    out = [polygonal(shapely.clip_by_rect(e, *window)) for e in exempt]
+    if cache is not None:
+        cache[key] = out
+    return out
 
 
 def _chunk_sets(
@@ -220,20 +239,21 @@ def _chunk_sets(
     return sets, why
 
 
-def _uniform_parts(grids: list[Grid], bound: Bound) -> list[Grid]:
+def _uniform_parts(grids: list[Grid], bound: Bound, *, blocks: bool = True) -> list[Grid]:
     """The grids' nodes in groups of equal margins (one group per level) for ``inner``,
     in chunks of at most :data:`CHUNK` nodes (each chunk's conics are drawn at once).
 
-    On a lattice, the inner groups are cut by first cell too (the nodes of one level
-    and one first cell, a node on the box's far faces with the last cell), so that a
-    refinement's next round finds the same chunks where it changed nothing.
+    With ``blocks``, on a lattice, the inner groups are cut by first cell too (the nodes
+    of one level and one first cell, a node on the box's far faces with the last cell),
+    so that a refinement's next round finds the same chunks where it changed nothing;
+    without (no chunk is kept between calls), fewer and larger chunks.
     """
     out: list[Grid] = []
     for g in grids:
         levels = np.unique(g.level) if bound == "inner" else [None]
         for level in levels:
             rows = np.arange(len(g.level)) if level is None else np.flatnonzero(g.level == level)
-            if level is not None and g.lattice is not None:
+            if blocks and level is not None and g.lattice is not None:
                 last = np.maximum(np.array(g.leaves.base), 1) - 1
                 block = np.minimum(g.lattice[rows] // SPAN, last)
                 _, label = np.unique(block, axis=0, return_inverse=True)
