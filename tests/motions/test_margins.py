@@ -33,6 +33,14 @@ def _leg_vectors(problem, R, C, R1, r1):
     return C[:, None, :] + r1 * np.einsum("nij,lj->nli", R, b) - R1 * a[None]
 
 
+def _rz(deg):
+    """Rotations about z by ``deg`` degrees, (n, 3, 3)."""
+    c, s = np.cos(np.radians(deg)), np.sin(np.radians(deg))
+    out = np.zeros((len(c), 3, 3))
+    out[:, 0, 0], out[:, 0, 1], out[:, 1, 0], out[:, 1, 1], out[:, 2, 2] = c, -s, s, c, 1.0
+    return out
+
+
 def _check_cell(problem, cells, leaf, R1, r1, n=400, seed=0):
     """The interpolation errors at ``n`` random poses of ``leaf``, against its margins."""
     ws = problem.workspaces[0]
@@ -65,10 +73,18 @@ def _check_cell(problem, cells, leaf, R1, r1, n=400, seed=0):
         yc = -np.einsum("nji,nlj->nli", Rc, vc)
         err_y = np.linalg.norm(y - np.einsum("nc,cli->nli", wts, yc), axis=-1).max(axis=0)
         assert np.all(err_y <= g.unit_platform * scale * (1 + 1e-9) + 1e-12)
+        # A set about the platform's normal holds y where it holds y turned back by the
+        # last angle: its margin bounds the error of one of the two.
+        turned = np.einsum("nij,nlj->nli", _rz(pts[:, 2]), y)
+        turned_c = np.einsum("nij,nlj->nli", _rz(ang[:, 2]), yc)
+        err_a = np.linalg.norm(turned - np.einsum("nc,cli->nli", wts, turned_c), axis=-1)
+        either = np.minimum(err_y, err_a.max(axis=0))
+        assert np.all(either <= g.unit_axial * scale * (1 + 1e-9) + 1e-12)
         h = np.sum(v**2, axis=-1)
         hc = np.sum(vc**2, axis=-1)
         below = (wts @ hc - h).max(axis=0)  # how far h dips under its interpolant
-        assert np.all(below <= g.unit_min * scale * (1 + 1e-9) + 1e-12)
+        # (rounding: of the order of 1e-16 times h itself, where the margin is 0)
+        assert np.all(below <= g.unit_min * scale * (1 + 1e-9) + 1e-13 * (1 + h.max()))
 
 
 def _random_problem(angles, pivot, orientation, heave):
@@ -154,6 +170,7 @@ def test_the_margins_across_the_normal_are_smaller_and_still_hold(ws) -> None:
     Y = max(np.hypot(np.hypot(*(pivot + t)[:2]) + dmax[0], (pivot + t)[2]) for t in corners)
     if ws.get("orientation") is None:  # R_n = I: pivot as given
         assert np.all(g.unit_platform < 0.5 * np.sum(w**2) / 8 * Y)
+        assert np.all(g.unit_axial < 0.5 * g.unit_platform)  # |z_xy| <= 3 + 3 here
     for leaf in range(len(cells.level)):
         _check_cell(problem, cells, leaf, 5.0, -3.0, n=400, seed=leaf)
 

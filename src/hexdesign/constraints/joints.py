@@ -106,6 +106,14 @@ class LimitTable:
     def is_cone(self) -> NDArray[np.bool_]:
         return self.face < 0
 
+    @property
+    def axial(self) -> NDArray[np.bool_]:
+        """The platform cones whose axis is the platform's normal (they turn with the
+        platform about it: a turn about the normal leaves them as they are)."""
+        across = np.hypot(self.vector[:, 0], self.vector[:, 1])
+        along = np.abs(self.vector[:, 2])
+        return self.is_cone & (self.joint == "platform") & (across <= 1e-12 * along)
+
     def label(self, row: int) -> str:
         """``"base pyramid face 2"`` (1-based face) or ``"platform cone"``."""
         joint = str(self.joint[row])

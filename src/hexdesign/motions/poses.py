@@ -23,7 +23,9 @@ For a design ``x = (R1, r1)`` and a pose ``p`` the leg vector is
   platform-frame vector ``y = -R^T v``, whose second derivatives are at most
   ``Y``, the largest ``|c + t - a R1|`` (``c`` the pivot point, base frame), and in
   ``w`` at most ``Y_w``, the largest part of ``c + t - a R1`` across the platform's
-  normal (:func:`_across_normal`);
+  normal (:func:`_across_normal`); a cone about the platform's normal sees
+  ``Rz(w) y`` instead, whose second derivative in ``w`` is at most ``|z_xy|``
+  (:attr:`Grid.e_axial`);
 * for every translation ``|v_0 + t|^2 = |c + t - a R1|^2 + |z|^2 + 2 (c + t - a R1) . R z``
   has second derivatives at most ``2 |(c + t - a R1) . d^2 (R z) / dp_k^2|``, so the
   minimal length's squared distance ``h(p) = min_t |v_0 + t|^2`` is at least
@@ -183,6 +185,9 @@ class Grid:
     unit_base, unit_platform, unit_min : (n_legs,)
         Per leg, the margins of a level-0 cell (see :attr:`e_base`); a cell of
         level ``l`` has ``4^-l`` of them.
+    unit_axial : (n_legs,)
+        The same for a platform limit that turns with the platform about its normal
+        (a cone whose axis is the normal), see :attr:`e_axial`.
     leaves
         The cells.
     leaf_nodes : (m, 2^d) int
@@ -199,6 +204,7 @@ class Grid:
     unit_base: FloatArray
     unit_platform: FloatArray
     unit_min: FloatArray
+    unit_axial: FloatArray
     leaves: Cells
     leaf_nodes: NDArray[np.intp]
     lattice: NDArray[np.int64] | None = None
@@ -218,6 +224,14 @@ class Grid:
     def e_platform(self) -> FloatArray:
         """Per node and leg, the same for the leg vector in the platform frame."""
         return self.unit_platform[None, :] * 0.25 ** self.level[:, None]
+
+    @property
+    def e_axial(self) -> FloatArray:
+        """Per node and leg, the platform margin of a set that turns with the platform
+        about its normal (a cone about the normal): the last angle ``w`` turns the
+        platform about it, so the set sees ``Rz(w) y``, which ``w`` moves only through
+        ``Rz(w) z``: ``|z_xy|`` in place of ``Y_w`` (see :func:`_unit_margins`)."""
+        return self.unit_axial[None, :] * 0.25 ** self.level[:, None]
 
     @property
     def e_min(self) -> FloatArray:
@@ -393,7 +407,21 @@ def refined_grid(
     else:
         rot, centres = _segment_poses(motion, params[:, 0])
         box = np.zeros((2, 3))
-    return Grid(motion, rot, centres, box, level, *units, cells, leaf_nodes, points)
+    e_base, e_platform, e_min, e_axial = units
+    return Grid(
+        motion,
+        rot,
+        centres,
+        box,
+        level,
+        e_base,
+        e_platform,
+        e_min,
+        e_axial,
+        cells,
+        leaf_nodes,
+        points,
+    )
 
 
 def pose_at(problem: Problem, motion: Motion, params: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -429,8 +457,9 @@ def _segment_poses(motion: Motion, lam: FloatArray) -> tuple[FloatArray, FloatAr
 
 def _unit_margins(
     problem: Problem, motion: Motion, base: tuple[int, ...], design_max: FloatArray
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Per leg, the margins (base, platform, minimal length) of a level-0 cell.
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Per leg, the margins (base, platform, minimal length, platform about the
+    normal) of a level-0 cell.
 
     ``design_max`` (n_legs, 2) bounds each leg's ``|R1|`` and ``|r1|``; see the module doc.
     """
@@ -454,7 +483,7 @@ def _unit_margins(
         # segment, a horizontal: largest at an end).
         cmax = np.maximum(_reach(p0, R1max), _reach(p1, R1max))
         y2 = phi * phi * cmax + 2.0 * phi * step
-        return v2 / 8.0, y2 / 8.0, (2.0 * v1 * v1 + 2.0 * rho_max * v2) / 8.0
+        return v2 / 8.0, y2 / 8.0, (2.0 * v1 * v1 + 2.0 * rho_max * v2) / 8.0, y2 / 8.0
     ws = motion.workspace
     width = motion.widths
     w = np.array([width[k] / base[k] if base[k] else 0.0 for k in range(3)])
@@ -479,7 +508,10 @@ def _unit_margins(
     # |v_0 + t|^2 = |pivot + t - a R1|^2 + |z|^2 + 2 (pivot + t - a R1) . R z for every
     # translation t: second derivatives at most 2 |(pivot + t - a R1) . d^2 (R z) / dp_k^2|,
     # and d^2 (R z) / dw^2 lies across n, |z_xy| long.
-    return e_v, uv * y + ww * y_w, 2.0 * (uv * y * z + ww * y_w * z_w)
+    # A set that turns with the platform about its normal sees Rz(w) y = -U(u, v) - Rz(w) z
+    # (U = Ry^T Rx^T R_n^T (pivot + t - a R1)): in w only Rz(w) z moves, |z_xy| long.
+    axial = uv * y + ww * np.minimum(y_w, z_w)
+    return e_v, uv * y + ww * y_w, 2.0 * (uv * y * z + ww * y_w * z_w), axial
 
 
 def _across_normal(

@@ -54,8 +54,11 @@ MIN_SLOPE = 0.1
 _BLOCK = 128
 
 
-def leaf_margins(problem: Problem, g: Grid) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Each leaf's margins as slacks (length): base, platform, minimal length, (m, n_legs)."""
+def leaf_margins(
+    problem: Problem, g: Grid
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Each leaf's margins as slacks (length): base, platform, minimal length and
+    platform about the normal (``Grid.e_axial``), each (m, n_legs)."""
     scale = 0.25 ** g.leaves.level.astype(float)
     rho_min = np.array([leg.rho_min for leg in problem.legs], float)
     e_min = g.unit_min[None, :] * scale[:, None]
@@ -64,6 +67,7 @@ def leaf_margins(problem: Problem, g: Grid) -> tuple[FloatArray, FloatArray, Flo
         g.unit_base[None, :] * scale[:, None],
         g.unit_platform[None, :] * scale[:, None],
         slack_min,
+        g.unit_axial[None, :] * scale[:, None],
     )
 
 
@@ -108,8 +112,8 @@ def binding_cells(
     """
     tight = memo if memo is not None else TightMemo(problem)
     floor = MIN_SLOPE * target  # a smaller margin holds no boundary back by target
-    m_base, _, m_min = leaf_margins(problem, g)
-    j_base, m_plat, _ = leaf_margins(problem, h)
+    m_base, _, m_min, _ = leaf_margins(problem, g)
+    j_base, m_plat, _, m_axial = leaf_margins(problem, h)
     top = np.maximum.reduce([m_base, m_plat, m_min, j_base]).max(axis=1, initial=0.0)
     out = np.zeros(len(m_base))
     rows = np.flatnonzero(top > floor)
@@ -154,7 +158,10 @@ def binding_cells(
             )
         margins = [m_base[rows, i], m_min[rows, i]]
         margins += [
-            m_plat[rows, i] if table.joint[q] == "platform" else j_base[rows, i] for q in qs
+            (m_axial if table.axial[q] else m_plat)[rows, i]
+            if table.joint[q] == "platform"
+            else j_base[rows, i]
+            for q in qs
         ]
         close = np.zeros(n_s, bool)
         for c, margin in enumerate(margins):

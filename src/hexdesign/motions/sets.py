@@ -349,13 +349,14 @@ def joint_region(
         M = _leg_matrices(problem, rot)[:, table.leg]  # (P, q, 3, 2)
         vec = table.base_vectors(rot)  # (P, q, 3)
         unit = vec / np.linalg.norm(vec, axis=-1, keepdims=True)
-        # Per (node, translation corner) and limit: the margin of the limit's frame.
+        # Per (node, translation corner) and limit: the margin of the limit's frame
+        # (a cone about the platform's normal: the smaller e_axial, see Grid).
         platform = (table.joint == "platform")[None, :]
         margin = np.where(
             platform,
-            np.repeat(g.e_platform[:, table.leg], len(corners), axis=0),
-            np.repeat(g.e_base[:, table.leg], len(corners), axis=0),
-        )
+            np.where(table.axial[None, :], g.e_axial[:, table.leg], g.e_platform[:, table.leg]),
+            g.e_base[:, table.leg],
+        ).repeat(len(corners), axis=0)
         if bound != "inner":
             margin = np.zeros_like(margin)
         for q in range(len(table)):
