@@ -383,6 +383,28 @@ def test_outer_sets_at_the_near_nodes_hold_the_outer_at_all_and_keep_the_gap(
         assert (1 - 1e-9) * every[k] <= near[k] <= 1.01 * every[k]
 
 
+def test_exempt_sets_clipped_to_the_window_change_nothing(monkeypatch) -> None:
+    """The rotation-free sets are cut to the window before the chunks use them (every
+    chunk's sets lie in it): the regions are those drawn with the whole sets."""
+    import shapely
+
+    from hexdesign.motions import sets
+
+    problem = lengths_problem()
+    clipped = _gap(problem, 1e-3, max_nodes=150)[-1]
+    monkeypatch.setattr(sets, "_within_window", lambda exempt, window, cache: exempt)
+    whole = _gap(problem, 1e-3, max_nodes=150)[-1]
+    assert clipped.nodes == whole.nodes
+    for bound in ("inner", "outer"):
+        for a, b in zip(
+            getattr(clipped, bound)["length"].legs,
+            getattr(whole, bound)["length"].legs,
+            strict=True,
+        ):
+            assert not a.is_empty
+            assert shapely.symmetric_difference(a, b).area <= 1e-12 * a.area
+
+
 def test_threads_change_nothing(monkeypatch) -> None:
     """The kinds' regions drawn on one thread and on several are the same polygons."""
     from hexdesign.sets import threads

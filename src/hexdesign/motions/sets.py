@@ -180,7 +180,8 @@ def _within_window(
     if cache is not None and key in cache:
         out: list[shapely.Geometry] = cache[key]
         return out
-    out = [polygonal(shapely.clip_by_rect(e, *window)) for e in exempt]
+    box, scale = shapely.box(*window), overlay.scale_of(window)
+    out = [overlay.intersection(e, box, scale=scale) for e in exempt]  # clip_by_rect may be invalid
     if cache is not None:
         cache[key] = out
     return out
