@@ -292,6 +292,14 @@ def test_refined_inner_stays_inside_the_outer_of_more_poses() -> None:
         assert shapely.difference(a, b).area <= 1e-9 * max(b.area, 1e-12)
 
 
+def _length_pairs(one, two):
+    """Each leg's inner, then outer, length sets of two ``TurningKinds``, side by side."""
+    for bound in ("inner", "outer"):
+        yield from zip(
+            getattr(one, bound)["length"].legs, getattr(two, bound)["length"].legs, strict=True
+        )
+
+
 def test_length_sets_drawn_in_chunks_are_the_same(monkeypatch) -> None:
     """The length sets of many sample rotations, drawn a few at a time and intersected,
     are those drawn at once."""
@@ -305,15 +313,10 @@ def test_length_sets_drawn_in_chunks_are_the_same(monkeypatch) -> None:
     chunked = _gap(problem, 3e-3, resolution=3)[-1]
     x0, y0, x1, y1 = whole.outer["length"].window
     eps = 3e-3 * max(x1 - x0, y1 - y0)
-    for bound in ("inner", "outer"):
-        for a, b in zip(
-            getattr(whole, bound)["length"].legs,
-            getattr(chunked, bound)["length"].legs,
-            strict=True,
-        ):
-            assert not a.is_empty
-            # The same sets, each drawn within eps (the drawings follow what is cut).
-            assert shapely.hausdorff_distance(a.boundary, b.boundary) <= 2 * eps
+    for a, b in _length_pairs(whole, chunked):
+        assert not a.is_empty
+        # The same sets, each drawn within eps (the drawings follow what is cut).
+        assert shapely.hausdorff_distance(a.boundary, b.boundary) <= 2 * eps
 
 
 def test_chunks_kept_between_rounds_are_the_sets_drawn_afresh(monkeypatch) -> None:
@@ -395,14 +398,9 @@ def test_exempt_sets_clipped_to_the_window_change_nothing(monkeypatch) -> None:
     monkeypatch.setattr(sets, "_within_window", lambda exempt, window, cache: exempt)
     whole = _gap(problem, 1e-3, max_nodes=150)[-1]
     assert clipped.nodes == whole.nodes
-    for bound in ("inner", "outer"):
-        for a, b in zip(
-            getattr(clipped, bound)["length"].legs,
-            getattr(whole, bound)["length"].legs,
-            strict=True,
-        ):
-            assert not a.is_empty
-            assert shapely.symmetric_difference(a, b).area <= 1e-12 * a.area
+    for a, b in _length_pairs(clipped, whole):
+        assert not a.is_empty
+        assert shapely.symmetric_difference(a, b).area <= 1e-12 * a.area
 
 
 def test_threads_change_nothing(monkeypatch) -> None:
