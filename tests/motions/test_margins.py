@@ -133,6 +133,14 @@ def test_margins_bound_the_interpolation_error_on_random_cells(
         workspace(rotation={"x": [3, 3], "y": [-2, 2]}, translation={"y": [0, 0]}),  # zero widths
         workspace(rotation={}, translation={}),  # one pose
         workspace(rotation={"x": [-25, 25], "y": [-25, 25], "z": [-25, 25]}, pivot=[3, -2, 40]),
+        # Past the bounds' own ranges (v beyond 90 degrees, u over more than 180): the
+        # part across the normal falls back to |n - n0| <= 2.
+        workspace(rotation={"x": [-5, 5], "y": [60, 100], "z": [-30, 30]}, pivot=[0, 0, 20]),
+        workspace(
+            rotation={"x": [-100, 100], "y": [-5, 5], "z": [-30, 30]},
+            pivot=[1, 0, 20],
+            orientation=[15, -10, 30],
+        ),
     ],
 )
 def test_margins_hold_in_the_degenerate_cases(ws) -> None:
