@@ -103,6 +103,7 @@ __all__ = [
     "SegmentAnalysis",
     "SegmentTable",
     "analyse_segments",
+    "cubic_critical_points",
     "det_coefficients",
     "jacobian",
     "leg_vectors",
@@ -532,6 +533,19 @@ class SegmentAnalysis:
     coeffs: FloatArray
 
 
+def cubic_critical_points(cubic: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The roots of the derivative of each cubic ``c0 + c1 x + c2 x^2 + c3 x^3`` (rows
+    of coefficients, last axis), NaN where there is none: its critical points."""
+    a3, a2, a1 = 3 * cubic[..., 3], 2 * cubic[..., 2], cubic[..., 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = a2 * a2 - 4 * a3 * a1
+        root = np.sqrt(np.where(disc >= 0, disc, np.nan))
+        quad = np.abs(a3) > 1e-300
+        t1 = np.where(quad, (-a2 - root) / (2 * a3), -a1 / a2)
+        t2 = np.where(quad, (-a2 + root) / (2 * a3), np.nan)
+    return t1, t2
+
+
 def analyse_segments(
     table: SegmentTable | Any, R1: ArrayLike, r1: ArrayLike, *, rtol: float = 1e-4
 ) -> SegmentAnalysis:
@@ -674,15 +688,7 @@ def _certified_min(
     for _ in range(max_rounds):
         # The minimum of |cubic| on [l, u]: at an end or a critical point (no root inside).
         cand = [lo_x, hi_x]
-        cc = c[owner]
-        a3, a2, a1 = 3 * cc[:, 3], 2 * cc[:, 2], cc[:, 1]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            disc = a2 * a2 - 4 * a3 * a1
-            root = np.sqrt(np.where(disc >= 0, disc, np.nan))
-            quad = np.abs(a3) > 1e-300
-            t1 = np.where(quad, (-a2 - root) / (2 * a3), -a1 / a2)
-            t2 = np.where(quad, (-a2 + root) / (2 * a3), np.nan)
-        for t in (t1, t2):
+        for t in cubic_critical_points(c[owner]):
             inside = (t > lo_x) & (t < hi_x)
             cand.append(np.where(inside, t, lo_x))
         xs = np.stack(cand, axis=-1)  # (p, 4)

@@ -34,6 +34,7 @@ from hexdesign.check.singularity import (
     IDENTICALLY_SINGULAR,
     TO_BERNSTEIN,
     SegmentTable,
+    cubic_critical_points,
     jacobian,
     leg_vectors,
     require_six_legs,
@@ -369,18 +370,11 @@ def _largest_lengths(table: SegmentTable, R1: FloatArray, r1: FloatArray) -> Flo
 
 def _extreme_lambdas(cubic: FloatArray) -> FloatArray:
     """The lambdas in [0, 1] where each cubic is largest and smallest, shape (..., 2)."""
-    c1, c2, c3 = cubic[..., 1], cubic[..., 2], cubic[..., 3]
-    a, b = 3 * c3, 2 * c2
-    with np.errstate(divide="ignore", invalid="ignore"):
-        disc = b * b - 4 * a * c1
-        root = np.sqrt(np.where(disc >= 0, disc, np.nan))
-        quad = np.abs(a) > 1e-300
-        t1 = np.where(quad, (-b - root) / (2 * a), -c1 / b)
-        t2 = np.where(quad, (-b + root) / (2 * a), np.nan)
+    t1, t2 = cubic_critical_points(cubic)
     cands = np.stack(
         [
-            np.zeros_like(c1),
-            np.ones_like(c1),
+            np.zeros_like(t1),
+            np.ones_like(t1),
             np.where((t1 > 0) & (t1 < 1), t1, 0.0),
             np.where((t2 > 0) & (t2 < 1), t2, 0.0),
         ],
